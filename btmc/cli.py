@@ -1,0 +1,112 @@
+"""The ``btmc`` command line (docs/cli.md).
+
+Exit statuses: 0 verified / success, 1 violated (or: not reproduced, no
+repair), 2 input or usage error, 3 unknown (nothing failed, something was not
+decided: a timeout or a resource bound), 4 internal error (btmc contradicted
+itself; always a bug).
+
+Every command computes its whole output before writing any of it, and files
+are written to a temporary name and renamed, so an error never leaves half an
+output behind.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import json
+import os
+import sys
+import tempfile
+
+from . import __version__
+from .errors import InputError, InternalError, ResourceLimit
+
+EXIT_OK, EXIT_VIOLATED, EXIT_INPUT, EXIT_UNKNOWN, EXIT_INTERNAL = 0, 1, 2, 3, 4
+
+# Modules that add sub-commands: each has register(subparsers) and sets
+# `func` on its parsers.  Heavy imports happen inside the commands.
+COMMAND_MODULES = ("btmc.commands", "btmc.sim.commands", "btmc.export.commands")
+
+
+class UsageError(Exception):
+    """A bad command line (exit 2)."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):                 # one line, exit 2, like every input error
+        raise UsageError("%s: %s" % (self.prog, message))
+
+
+def write_output(path: str | None, text: str, mode: str = "w") -> None:
+    """Write ``text`` to ``path`` atomically, or to stdout when ``path`` is None."""
+    if path is None or path == "-":
+        sys.stdout.write(text if isinstance(text, str) else text.decode())
+        sys.stdout.flush()
+        return
+    directory = os.path.dirname(os.path.abspath(path))
+    os.makedirs(directory, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=".btmc-", dir=directory)
+    try:
+        with os.fdopen(fd, mode) as fh:
+            fh.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def dump_json(data) -> str:
+    return json.dumps(data, indent=2, sort_keys=False) + "\n"
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="btmc", description="Model checker for backward chained Behavior Trees "
+                     "(Ogren, Convergence Analysis of Backward Chained BTs).")
+    parser.add_argument("--version", action="version", version="btmc " + __version__)
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    sub.required = True
+    for name in COMMAND_MODULES:
+        try:
+            module = importlib.import_module(name)
+        except ModuleNotFoundError as exc:
+            if exc.name and name.startswith(exc.name):   # a command family not present
+                continue
+            raise
+        module.register(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    try:
+        args = build_parser().parse_args(argv)
+        return int(args.func(args) or 0)
+    except UsageError as exc:
+        print(str(exc), file=sys.stderr)
+        return EXIT_INPUT
+    except InputError as exc:
+        print(str(exc), file=sys.stderr)
+        return EXIT_INPUT
+    except ResourceLimit as exc:
+        print("btmc: resource limit: %s" % exc, file=sys.stderr)
+        return EXIT_UNKNOWN
+    except InternalError as exc:
+        print("btmc: INTERNAL ERROR (a bug in btmc, please report it with the model): %s" % exc,
+              file=sys.stderr)
+        return EXIT_INTERNAL
+    except KeyboardInterrupt:
+        print("btmc: interrupted", file=sys.stderr)
+        return 130
+    except BrokenPipeError:
+        return EXIT_OK
+    except Exception as exc:             # never a traceback for users; BTMC_DEBUG=1 shows it
+        if os.environ.get("BTMC_DEBUG"):
+            raise
+        print("btmc: INTERNAL ERROR %s: %s (set BTMC_DEBUG=1 for a traceback)"
+              % (type(exc).__name__, exc), file=sys.stderr)
+        return EXIT_INTERNAL
+
+
+if __name__ == "__main__":
+    sys.exit(main())
