@@ -26,7 +26,7 @@ EXIT_OK, EXIT_VIOLATED, EXIT_INPUT, EXIT_UNKNOWN, EXIT_INTERNAL = 0, 1, 2, 3, 4
 
 # Modules that add sub-commands: each has register(subparsers) and sets
 # `func` on its parsers.  Heavy imports happen inside the commands.
-COMMAND_MODULES = ("btmc.commands", "btmc.sim.commands", "btmc.export.commands")
+COMMAND_MODULES = ("btmc.commands", "btmc.sim.commands", "btmc.export.commands", "btmc.pddl.commands")
 
 
 class UsageError(Exception):
