@@ -41,6 +41,8 @@ def register(sub) -> None:
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_andor)
 
+    register_check(sub)
+
 
 def cmd_tree(args) -> int:
     model, tree = load_tree(args)
@@ -95,3 +97,159 @@ def cmd_andor(args) -> int:
         out = render.and_or_text(ao) + "\n\nAO = " + ao.to_json()["formula"] + "\n"
     write_output(None, out)
     return EXIT_OK
+
+
+# ---------------------------------------------------------------------------
+# btmc check
+# ---------------------------------------------------------------------------
+
+def register_check(sub) -> None:
+    p = sub.add_parser("check", help="all checks of Theorem 1 and the closed-loop convergence check")
+    add_model_arguments(p)
+    p.add_argument("--json", action="store_const", const="json", dest="format", help="same as --format json")
+    p.add_argument("--format", choices=("text", "json", "sarif"), default="text")
+    p.add_argument("--timeout", type=_positive_float, metavar="S", help="bound each solver call (-> unknown)")
+    p.add_argument("--time-budget", type=_positive_float, metavar="S",
+                   help="bound the whole run; what is not decided in time is unknown")
+    p.add_argument("--engine", choices=("auto", "explicit", "symbolic"), default="auto",
+                   help="closed-loop engine when one runs (default: explicit while the state space fits)")
+    p.add_argument("--confirm", action="store_true",
+                   help="run an engine even when Theorem 1 already decides convergence")
+    p.add_argument("--regions", choices=("auto", "always", "never"), default="auto",
+                   help="compute the region of attraction (auto: when the model has at most 16 conditions)")
+    p.add_argument("--trace-out", metavar="DIR", help="write every counterexample as a JSON trace into DIR")
+    p.add_argument("--fail-on-disturbance", action="store_true",
+                   help="exit 1 when a disturbance is not rejected")
+    p.add_argument("--no-progress", action="store_true", help="no progress display on stderr")
+    p.set_defaults(func=cmd_check)
+
+    p = sub.add_parser("trace", help="traces: btmc trace show FILE")
+    tsub = p.add_subparsers(dest="trace_command", metavar="SUBCOMMAND")
+    tsub.required = True
+    show = tsub.add_parser("show", help="a trace as a table: tick, action, what changed")
+    show.add_argument("file", metavar="FILE")
+    show.add_argument("--model", metavar="MODEL", help="the model (default: the trace's model_file)")
+    show.add_argument("--max-nodes", type=int, default=backchain.DEFAULT_MAX_NODES, help=argparse.SUPPRESS)
+    show.set_defaults(func=cmd_trace_show)
+
+
+def _positive_float(text: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError("%r is not a number of seconds" % text) from None
+    if not v > 0:
+        raise argparse.ArgumentTypeError("must be positive")
+    return v
+
+
+def cmd_check(args) -> int:
+    from . import verdict as V
+    from .cli import EXIT_UNKNOWN, EXIT_VIOLATED
+    from .progress import Progress
+    model, tree = load_tree(args)
+    progress = Progress(enabled=False if args.no_progress else None)
+    opts = V.Options(timeout=args.timeout, time_budget=args.time_budget, engine=args.engine,
+                     confirm=args.confirm, regions=args.regions, progress=progress)
+    try:
+        report = V.run(tree, opts)
+    finally:
+        progress.close()
+    if args.format == "json":
+        out = dump_json(report.to_json())
+    elif args.format == "sarif":
+        from .export.sarif import to_sarif
+        out = dump_json(to_sarif(report))
+    else:
+        out = render.check_text(report)
+    if args.trace_out:
+        _write_traces(args.trace_out, report)
+    write_output(None, out)
+    verdict = report.verdict
+    if verdict == "violated":
+        return EXIT_VIOLATED
+    if args.fail_on_disturbance and any(v["status"] == "not rejected" for v in report.disturbances.values()):
+        return EXIT_VIOLATED
+    return EXIT_OK if verdict == "verified" else EXIT_UNKNOWN
+
+
+def _write_traces(directory: str, report) -> list[str]:
+    """Every convergence counterexample, and every acc-invariance witness as
+    a two-step ``acc-violation`` trace (docs/trace-format.md)."""
+    import os
+    from . import trace as T
+    tree = report.tree
+    slug = tree.model.name.replace(" ", "_")
+    written = []
+    conv = report.convergence
+    for i, cx in enumerate(conv.counterexamples if conv else []):
+        name = "%s-%s%s.json" % (slug, cx.kind, "" if i == 0 else "-%d" % i)
+        written.append((name, T.dumps(cx, tree)))
+    sem = None
+    for f in report.checks["acc-invariance"].failures:
+        from .semantics import Semantics
+        sem = sem or Semantics(tree)
+        w = f.witness
+        s, t = sem.state(w["state"]), sem.state(w["next"])
+        tr = T.Trace("acc-violation", [T.Step(s, 0, w["step"]), T.Step(t, 0 if w["step"] == "complete" or
+                                                                          sem.select(t)[1] != f.node else 1)],
+                     "acc-invariance", None, list(w["violated"]), f.message)
+        problems = T.validate(tr, tree)
+        if problems:
+            from .errors import InternalError
+            raise InternalError("acc-invariance witness does not replay: %s" % problems[0])
+        written.append(("%s-acc-violation-node%d.json" % (slug, f.node), T.dumps(tr, tree)))
+    for name, text in written:
+        write_output(os.path.join(directory, name), text)
+    return [n for n, _ in written]
+
+
+def cmd_trace_show(args) -> int:
+    import json
+    import os
+    from . import trace as T
+    from .errors import InputError
+    from .semantics import Semantics
+    try:
+        with open(args.file, encoding="utf-8") as fh:
+            data = json.load(fh)
+    except (OSError, ValueError) as exc:
+        raise InputError(args.file, getattr(exc, "lineno", 1) or 1, "<file>", "cannot read the trace: %s" % exc) from None
+    model_path = args.model or (data.get("model_file") if isinstance(data, dict) else None)
+    if not model_path:
+        raise InputError(args.file, 1, "model_file", "the trace names no model file: use --model MODEL")
+    if not os.path.exists(model_path):
+        raise InputError(args.file, 1, "model_file", "model file %r not found: use --model MODEL" % model_path)
+    model = load(model_path)
+    tree = backchain.build(model, max_nodes=args.max_nodes)
+    tr = T.from_json(data, tree, args.file)
+    sem = Semantics(tree)
+    rows = []
+    prev = None
+    for i, st in enumerate(tr.steps):
+        status, k = sem.select(st.state)
+        what = "start: {%s}" % ", ".join(sem.true_conditions(st.state)) if prev is None else \
+            _diff(model, prev, st.state)
+        rows.append([i, ("%s (node %d)" % (tree.label(k), k)) if k is not None else status.upper(),
+                     st.counter, st.step or "-", what])
+        prev = st.state
+    lines = ["trace: %s, %s (%s), model %s" % (args.file, tr.kind, tr.check, model.name)]
+    if isinstance(data, dict) and data.get("model_sha256") and data["model_sha256"] != model.sha256:
+        lines.append("warning: the model file changed since the trace was written")
+    lines.append(render.table(["tick", "action", "counter", "step", "what changed"], rows))
+    if tr.kind == "lasso" and tr.cycle_start is not None:
+        lines.append("the step after tick %d returns to tick %d: the cycle repeats forever"
+                     % (len(tr.steps) - 1, tr.cycle_start))
+    if tr.message:
+        lines.append(tr.message)
+    problems = T.validate(tr, tree) if tr.kind != "simulation" else []
+    for p in problems:
+        lines.append("INVALID: %s" % p)
+    write_output(None, "\n".join(lines) + "\n")
+    return 1 if problems else EXIT_OK
+
+
+def _diff(model, s: int, t: int) -> str:
+    names = list(model.conditions)
+    parts = [("+" if t >> i & 1 else "-") + c for i, c in enumerate(names) if (s ^ t) >> i & 1]
+    return " ".join(parts) or "(no change)"

@@ -157,13 +157,44 @@ class Lit(NamedTuple):
         return Var(self.cond) if self.positive else Not(Var(self.cond))
 
 
+def id_problem(text: str) -> str | None:
+    """Why ``text`` is not a valid condition id (``None`` when it is one)."""
+    if IDENT.match(text):
+        if text in RESERVED:
+            return "true and false are constants, not condition ids"
+        return None
+    if not text:
+        return "an id must not be empty"
+    if text[0].isdigit():
+        return "an id must not start with a digit"
+    bad = next(ch for ch in text if not (ch == "_" or "a" <= ch <= "z" or "0" <= ch <= "9"))
+    if "A" <= bad <= "Z":
+        return "ids are lower case, found %r" % bad
+    if bad.isspace():
+        return "an id is one word, found whitespace"
+    return "ids use only a-z, 0-9 and _, found %r" % bad
+
+
 def parse_literal(text: str) -> Lit:
-    """``id`` or ``!id``; raises :class:`FormulaError` otherwise."""
-    body = text[1:] if text.startswith("!") else text
-    if not IDENT.match(body) or body in RESERVED:
-        raise FormulaError("%r is not a literal (an identifier [a-z_][a-z0-9_]*, "
-                           "or ! and an identifier)" % text, 1)
-    return Lit(body, not text.startswith("!"))
+    """``id`` or ``!id`` (``! id`` is accepted too); raises :class:`FormulaError` otherwise."""
+    if not isinstance(text, str):
+        raise FormulaError("a literal must be a string, got %s" % type(text).__name__, 1)
+    negated = text.startswith("!")
+    body = text[1:].strip() if negated else text
+    problem = id_problem(body)
+    if problem is None:
+        return Lit(body, not negated)
+    if not text:
+        raise FormulaError("empty literal: write a condition id, or '!id' for its negation", 1)
+    if negated and body.startswith("!"):
+        problem = "no double negation: write the id itself"
+    elif any(op in body for op in ("&", "|", "->", "(", ")")) or (not negated and "!" in body):
+        problem = "write one condition id or '!id' here, not a formula"
+    raise FormulaError("%s is not a literal (%s)" % (_show(text), problem), 1)
+
+
+def _show(text: str, limit: int = 60) -> str:
+    return repr(text if len(text) <= limit else text[:limit] + "...")
 
 
 # ---------------------------------------------------------------------------
@@ -206,9 +237,19 @@ def evaluate(f: Formula, state: Mapping[str, bool]) -> bool:
     return compile_python(f, lambda name: (lambda s: state[name]))(None)
 
 
+CLOSURE_DEPTH = 100       # deeper formulas are evaluated by a loop, not nested closures
+
+
 def compile_python(f: Formula, var: Callable[[str], Callable]) -> Callable:
     """``f`` as a Python closure ``g(arg) -> bool``; ``var(name)`` gives the
-    closure of a variable (e.g. a bit test on an integer state)."""
+    closure of a variable (e.g. a bit test on an integer state).
+
+    Shallow formulas become nested closures (fast); formulas deeper than
+    :data:`CLOSURE_DEPTH` become a loop over their nodes in postorder, so
+    that evaluating them never hits Python's recursion limit."""
+    if depth(f) > CLOSURE_DEPTH:
+        return _compile_flat(f, var)
+
     def combine(node, k):
         if isinstance(node, Const):
             v = node.value
@@ -230,6 +271,45 @@ def compile_python(f: Formula, var: Callable[[str], Callable]) -> Callable:
     return fold(f, combine)
 
 
+def _compile_flat(f: Formula, var: Callable[[str], Callable]) -> Callable:
+    """``f`` as a postorder program ``[(kind, payload)]`` run by one loop."""
+    order: list[Formula] = []
+    fold(f, lambda node, kids: order.append(node))      # each distinct node once, children first
+    slot = {id(node): i for i, node in enumerate(order)}
+    program = []
+    for node in order:
+        kids = [slot[id(c)] for c in node.children]
+        if isinstance(node, Const):
+            program.append((0, node.value))
+        elif isinstance(node, Var):
+            program.append((1, var(node.name)))
+        else:
+            program.append((_FLAT_KIND[type(node)], kids))
+
+    def run(s):
+        values = [False] * len(program)
+        for i, (kind, x) in enumerate(program):
+            if kind == 0:
+                values[i] = x
+            elif kind == 1:
+                values[i] = bool(x(s))
+            elif kind == 2:
+                values[i] = not values[x[0]]
+            elif kind == 3:
+                values[i] = all(values[j] for j in x)
+            elif kind == 4:
+                values[i] = any(values[j] for j in x)
+            elif kind == 5:
+                values[i] = (not values[x[0]]) or values[x[1]]
+            else:
+                values[i] = values[x[0]] == values[x[1]]
+        return values[-1]
+    return run
+
+
+_FLAT_KIND = {Not: 2, And: 3, Or: 4, Implies: 5, Iff: 6}
+
+
 _PREC = {Iff: 1, Implies: 2, Or: 3, And: 4, Not: 5}
 _OPS = {Iff: " <-> ", Implies: " -> ", Or: " | ", And: " & "}
 
@@ -242,6 +322,8 @@ def to_text(f: Formula) -> str:
             return ("true" if node.value else "false"), 9
         if isinstance(node, Var):
             return node.name, 9
+        if not kids:                       # And([]) / Or([]) built by hand
+            return ("true" if isinstance(node, And) else "false"), 9
         prec = _PREC[type(node)]
         if isinstance(node, Not):
             text, p = kids[0]
@@ -263,9 +345,17 @@ def to_text(f: Formula) -> str:
 # Parser (shunting-yard)
 # ---------------------------------------------------------------------------
 
-_TOKEN = re.compile(r"\s*(?:(<->|->|[!&|()])|([A-Za-z_][A-Za-z0-9_]*)|(\S))")
+_TOKEN = re.compile(r"\s*(?:(<->|->|[!&|()])|(\w+)|(\S))")
 _BINARY = {"<->": (1, "left", Iff), "->": (2, "right", Implies),
            "|": (3, "left", Or), "&": (4, "left", And)}
+_HINTS = {"~": "write ! for negation", "=": "write <-> for equivalence",
+          "<": "the operators are -> and <->, written without spaces",
+          ">": "the operators are -> and <->, written without spaces",
+          "-": "the operators are -> and <->, written without spaces",
+          "^": "for exclusive or write !(a <-> b)",
+          "'": "quotes go around the whole formula in YAML, not inside it",
+          '"': "quotes go around the whole formula in YAML, not inside it"}
+_WORD_OPS = {"and": "&", "or": "|", "not": "!", "implies": "->", "iff": "<->", "xor": "!(a <-> b)"}
 
 
 def _tokens(text: str):
@@ -279,21 +369,6 @@ def _tokens(text: str):
         pos = m.end()
 
 
-def _apply(op, operands: list, col: int) -> None:
-    if op == "!":
-        operands.append(Not(operands.pop()))
-        return
-    right = operands.pop()
-    left = operands.pop()
-    cls = _BINARY[op][2]
-    if cls is And:
-        operands.append(conj_raw(left, right, And))
-    elif cls is Or:
-        operands.append(conj_raw(left, right, Or))
-    else:
-        operands.append(cls(left, right))
-
-
 def conj_raw(left: Formula, right: Formula, cls) -> Formula:
     """``left op right`` for op in {&, |}, flattening a left operand of the same
     operator (no constant folding: the parse keeps what the user wrote)."""
@@ -301,36 +376,97 @@ def conj_raw(left: Formula, right: Formula, cls) -> Formula:
     return cls(args + (right,))
 
 
+class _Builder:
+    """The operand stack of the shunting-yard parser, with the depth of every
+    operand.  ``&`` and ``|`` chains grow one list in place (linear time for
+    thousands of operands); :meth:`result` freezes them into tuples."""
+
+    def __init__(self):
+        self.operands: list[Formula] = []
+        self.depths: list[int] = []
+        self.growing: dict[int, Formula] = {}     # id -> And/Or whose children is still a list
+
+    def push(self, f: Formula) -> None:
+        self.operands.append(f)
+        self.depths.append(1)
+
+    def apply(self, op: str, col: int) -> None:
+        if op == "!":
+            arg, d = self.operands.pop(), self.depths.pop()
+            self._put(Not(arg), d + 1, col)
+            return
+        right, dr = self.operands.pop(), self.depths.pop()
+        left, dl = self.operands.pop(), self.depths.pop()
+        cls = _BINARY[op][2]
+        if cls is And or cls is Or:
+            if isinstance(left, cls) and id(left) in self.growing:
+                left.children.append(right)
+                self._put(left, max(dl, dr + 1), col)
+                return
+            node = cls(())
+            node.children = list(left.children if isinstance(left, cls) else (left,)) + [right]
+            self.growing[id(node)] = node
+            self._put(node, max(dl if isinstance(left, cls) else dl + 1, dr + 1), col)
+        else:
+            self._put(cls(left, right), max(dl, dr) + 1, col)
+
+    def _put(self, f: Formula, d: int, col: int) -> None:
+        if d > MAX_DEPTH:
+            raise FormulaError("formula nested more than %d levels deep at column %d: split it "
+                               "into smaller formulas (e.g. several constraints)" % (MAX_DEPTH, col), col)
+        self.operands.append(f)
+        self.depths.append(d)
+
+    def result(self) -> Formula:
+        for node in self.growing.values():
+            node.children = tuple(node.children)
+        self.growing.clear()
+        return self.operands[0]
+
+
 def parse(text: str, known: Container[str] | None = None) -> Formula:
     """Parse ``text``; when ``known`` is given every identifier must be in it.
 
-    Raises :class:`FormulaError` with a 1-based column.
+    Raises :class:`FormulaError` with a 1-based column (between 1 and
+    ``len(text) + 1``; the message names it too).  Nesting deeper than
+    :data:`MAX_DEPTH` (parentheses, ``!``, chains of ``->`` or ``<->``) is an
+    error; long ``&`` / ``|`` chains are not nesting and parse in linear time.
     """
     if not isinstance(text, str):
         raise FormulaError("a formula must be a string, got %s" % type(text).__name__, 1)
-    operands: list[Formula] = []
+    out = _Builder()
     ops: list[tuple[str, int]] = []        # (operator or "(", column)
     expect_operand = True
     for tok, group, col in _tokens(text):
         if group == 3:
-            raise FormulaError("unexpected character %r at column %d" % (tok, col), col)
+            hint = _HINTS.get(tok)
+            raise FormulaError("unexpected character %r at column %d%s"
+                               % (tok, col, " (%s)" % hint if hint else ""), col)
         if expect_operand:
             if group == 2:
                 if tok in RESERVED:
-                    operands.append(TRUE if tok == "true" else FALSE)
+                    out.push(TRUE if tok == "true" else FALSE)
                 elif not IDENT.match(tok):
-                    raise FormulaError("%r at column %d is not a condition id "
-                                       "(lower case, digits, _)" % (tok, col), col)
+                    raise FormulaError("%s at column %d is not a condition id (%s)"
+                                       % (_show(tok, 40), col, id_problem(tok)), col)
                 elif known is not None and tok not in known:
-                    raise FormulaError("unknown condition %r at column %d" % (tok, col), col)
+                    hint = _WORD_OPS.get(tok)
+                    raise FormulaError("unknown condition %r at column %d (%s)" % (
+                        tok, col, "write %s instead" % hint if hint
+                        else "declare it under conditions"), col)
                 else:
-                    operands.append(Var(tok))
+                    out.push(Var(tok))
                 expect_operand = False
             elif tok in ("!", "("):
+                if len(ops) >= MAX_DEPTH:
+                    raise FormulaError("formula nested more than %d levels deep at column %d: "
+                                       "split it into smaller formulas (e.g. several constraints)"
+                                       % (MAX_DEPTH, col), col)
                 ops.append((tok, col))
             else:
                 raise FormulaError("expected a condition, true, false, '!' or '(' at column %d, "
-                                   "got %r" % (col, tok), col)
+                                   "got %r%s" % (col, tok, " (an operator needs an operand on each "
+                                                 "side)" if tok in _BINARY or tok == ")" else ""), col)
             continue
         if tok in _BINARY:
             prec, assoc, _ = _BINARY[tok]
@@ -338,31 +474,39 @@ def parse(text: str, known: Container[str] | None = None) -> Formula:
                 top = ops[-1][0]
                 top_prec = 5 if top == "!" else _BINARY[top][0]
                 if top_prec > prec or (top_prec == prec and assoc == "left"):
-                    _apply(ops.pop()[0], operands, col)
+                    op, ocol = ops.pop()
+                    out.apply(op, ocol)
                 else:
                     break
+            if len(ops) >= MAX_DEPTH:
+                raise FormulaError("formula nested more than %d levels deep at column %d: split "
+                                   "it into smaller formulas (e.g. several constraints)"
+                                   % (MAX_DEPTH, col), col)
             ops.append((tok, col))
             expect_operand = True
         elif tok == ")":
             while ops and ops[-1][0] != "(":
-                _apply(ops.pop()[0], operands, col)
+                op, ocol = ops.pop()
+                out.apply(op, ocol)
             if not ops:
-                raise FormulaError("unbalanced ')' at column %d" % col, col)
+                raise FormulaError("unbalanced ')' at column %d (no '(' before it)" % col, col)
             ops.pop()
+        elif group == 2:
+            hint = _WORD_OPS.get(tok)
+            raise FormulaError("expected an operator or ')' at column %d, got %r%s" % (
+                col, tok, " (write %s for %s)" % (hint, tok) if hint else
+                " (conditions are joined by & | -> <->)"), col)
         else:
             raise FormulaError("expected an operator or ')' at column %d, got %r" % (col, tok), col)
     end = len(text.rstrip()) + 1
     if expect_operand:
         if not text.strip():
-            raise FormulaError("empty formula", 1)
+            raise FormulaError("empty formula at column 1: write true for a formula that "
+                               "always holds", 1)
         raise FormulaError("formula ends at column %d where a condition is expected" % end, end)
     while ops:
         op, col = ops.pop()
         if op == "(":
             raise FormulaError("'(' at column %d is never closed" % col, col)
-        _apply(op, operands, col)
-    f = operands[0]
-    d = depth(f)
-    if d > MAX_DEPTH:
-        raise FormulaError("formula nested %d levels deep (at most %d)" % (d, MAX_DEPTH), 1)
-    return f
+        out.apply(op, col)
+    return out.result()

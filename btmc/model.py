@@ -8,22 +8,30 @@ and validates everything model-format.md asks for; every problem is an
 The YAML is composed into nodes (never constructed blindly), so that every
 value keeps its line, identifiers keep their raw text (``on`` and ``no`` stay
 condition ids instead of YAML 1.1 booleans) and duplicate keys, which a plain
-``yaml.safe_load`` merges silently, are caught.
+``yaml.safe_load`` merges silently, are caught.  The nodes are built by a loop
+over libyaml's events (:func:`_compose`), which bounds the number of values
+(aliases counted expanded, so an alias bomb is refused without being expanded)
+and rejects recursive aliases; nothing in the loader recurses over the input.
+Limits and messages: docs/model-format.md, "Validation and errors".
 """
 
 from __future__ import annotations
 
+import gc
 import hashlib
+import re
 from dataclasses import dataclass, field
 
 import yaml
 
 from .errors import InputError
-from .formula import IDENT, RESERVED, Formula, FormulaError, Lit, conj, parse, parse_literal
+from .formula import IDENT, RESERVED, Formula, FormulaError, Lit, conj, id_problem, parse, parse_literal
 
 FORMAT_VERSION = 1
-MAX_FILE_BYTES = 64 * 1024 * 1024
-MAX_DURATION = 1_000_000
+MAX_FILE_BYTES = 64 * 1024 * 1024   # larger files are refused before they are parsed
+MAX_YAML_VALUES = 500_000           # YAML values (aliases counted expanded): bounds time and memory
+MAX_DURATION = 1_000_000            # ticks
+MAX_MERGE_DEPTH = 100               # nested YAML merge keys (<<)
 TOP_KEYS = ("btmc", "name", "description", "conditions", "constraints", "goals",
             "actions", "disturbances", "simulation")
 ACTION_KEYS = ("label", "pre", "post", "effects", "changes", "duration")
@@ -33,6 +41,10 @@ _Loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 _STR = "tag:yaml.org,2002:str"
 _INT = "tag:yaml.org,2002:int"
 _NULL = "tag:yaml.org,2002:null"
+_MERGE = "tag:yaml.org,2002:merge"
+_STANDARD_TAG = re.compile(r"!!(str|int|float|bool|null|timestamp|binary)(\s|\Z)")
+_STANDARD = frozenset("tag:yaml.org,2002:" + t for t in (
+    "str", "int", "float", "bool", "null", "timestamp", "binary", "value", "merge"))
 
 
 @dataclass(frozen=True)
@@ -114,53 +126,131 @@ class Model:
 
 
 # ---------------------------------------------------------------------------
+# Errors
+# ---------------------------------------------------------------------------
+
+_KEY_LIMIT = 80
+_LINE_BREAKS = re.compile("[\r\n\x0b\x0c\x1c\x1d\x1e\x85\u2028\u2029]")
+
+
+def _clean_key(key: str) -> str:
+    """``key`` as it may appear between the quotes of ``key '...'``: printable,
+    no quote, no backslash, at most :data:`_KEY_LIMIT` characters."""
+    out = []
+    for ch in key:
+        if ch.isprintable() and ch not in "'\\":
+            out.append(ch)
+        else:
+            code = ord(ch)
+            out.append("\\x%02x" % code if code < 0x100 else
+                       "\\u%04x" % code if code < 0x10000 else "\\U%08x" % code)
+    text = "".join(out)
+    return text if len(text) <= _KEY_LIMIT else text[:_KEY_LIMIT - 3] + "..."
+
+
+def _error(path: str, line: int, key: str, message: str) -> InputError:
+    """The one InputError constructor of the loader: the printed form is always
+    exactly one line ``FILE:LINE: key 'KEY': message`` with LINE >= 1."""
+    message = _LINE_BREAKS.sub(" ", message)
+    return InputError(path, max(1, int(line)), _clean_key(key) or "<file>", message)
+
+
+# ---------------------------------------------------------------------------
 # YAML access with lines
 # ---------------------------------------------------------------------------
 
 class _Reader:
-    """Validation helpers bound to one file."""
+    """Validation helpers bound to one file (``text`` is its decoded content:
+    scalars written with a tag are read back from it as written)."""
 
-    def __init__(self, path: str):
+    def __init__(self, path: str, text: str = ""):
         self.path = path
+        self.source = text
 
     def fail(self, node_or_line, key: str, message: str):
         line = node_or_line if isinstance(node_or_line, int) else node_or_line.start_mark.line + 1
-        raise InputError(self.path, line, key, message)
+        raise _error(self.path, line, key, message)
 
     def mapping(self, node, key: str, what: str = "a mapping"):
-        """``[(key text, key node, value node)]``; duplicate keys are errors."""
+        """``[(key text, key node, value node)]``; duplicate keys are errors.
+        YAML merge keys (``<<: *anchor``) are applied: explicit keys win."""
+        return self._mapping(node, key, what, 0, set())
+
+    def _mapping(self, node, key: str, what: str, depth: int, active: set):
         if not isinstance(node, yaml.MappingNode):
-            self.fail(node, key, "must be %s, got %s" % (what, _kind(node)))
+            self.fail(node, key, "must be %s, got %s" % (what, self.kind(node)))
+        if id(node) in active or depth > MAX_MERGE_DEPTH:
+            self.fail(node, key, "YAML merge keys (<<) nested too deeply or recursively")
         seen: dict[str, int] = {}
         out = []
+        merged: list = []
         for knode, vnode in node.value:
             if not isinstance(knode, yaml.ScalarNode):
-                self.fail(knode, key, "keys must be plain names, got %s" % _kind(knode))
-            k = knode.value
+                self.fail(knode, key, "keys must be plain names, got %s" % self.kind(knode))
+            if knode.tag == _MERGE:
+                sources = vnode.value if isinstance(vnode, yaml.SequenceNode) else [vnode]
+                for src in sources:
+                    if not isinstance(src, yaml.MappingNode):
+                        self.fail(src, _join(key, "<<"), "a merge key (<<) takes a mapping or a list "
+                                  "of mappings (usually aliases like *defaults), got %s" % self.kind(src))
+                    merged.append(self._mapping(src, key, what, depth + 1, active | {id(node)}))
+                continue
+            k = self.text(knode, key, "a plain name")
             if k in seen:
-                self.fail(knode, _join(key, k), "duplicate id %r (first defined at line %d)"
-                          % (k, seen[k]))
+                self.fail(knode, _join(key, k), "duplicate key %s (first at line %d): each key "
+                          "appears once; rename or remove one" % (_short(k), seen[k]))
             seen[k] = knode.start_mark.line + 1
             out.append((k, knode, vnode))
+        for items in merged:                       # earlier merge sources win, explicit keys first
+            for k, knode, vnode in items:
+                if k not in seen:
+                    seen[k] = knode.start_mark.line + 1
+                    out.append((k, knode, vnode))
         return out
 
     def sequence(self, node, key: str, what: str):
         if isinstance(node, yaml.ScalarNode) and node.tag == _NULL:
             return []
         if not isinstance(node, yaml.SequenceNode):
-            self.fail(node, key, "must be a list of %s, got %s" % (what, _kind(node)))
+            self.fail(node, key, "must be a list of %s, got %s%s" % (
+                what, self.kind(node), " (write [%s] for a list of one)" % node.value.strip()
+                if isinstance(node, yaml.ScalarNode) and node.tag == _STR and len(node.value) < 60
+                and "\n" not in node.value and node.value.strip() else ""))
         return node.value
 
     def text(self, node, key: str, what: str = "a string") -> str:
-        """Raw text of a scalar; a local tag ``!id`` (an unquoted negative
-        literal) is read back as the text it was written as."""
+        """Raw text of a scalar.  A plain scalar that starts with ``!`` (YAML
+        reads ``!id`` as a tag) is read back exactly as it was written, so an
+        unquoted ``!id`` or ``! a & b`` keeps its negation."""
         if not isinstance(node, yaml.ScalarNode):
-            self.fail(node, key, "must be %s, got %s" % (what, _kind(node)))
-        if node.tag.startswith("!") and not node.tag.startswith("!!"):
-            return node.tag + (" " + node.value if node.value else "")
-        if node.tag.startswith("tag:yaml.org,2002:") or node.tag == "!":
+            self.fail(node, key, "must be %s, got %s" % (what, self.kind(node)))
+        if node.style in (None, "") and node.start_mark is not None:
+            written = self.written(node)
+            if written is not None:
+                return written
+        if node.tag in _STANDARD:
             return node.value
-        self.fail(node, key, "unsupported YAML tag %r" % node.tag)
+        self.fail(node, key, "unsupported YAML tag %s: quote the value (a negated literal is "
+                  "written '!id')" % _short(node.tag, 40))
+
+    def written(self, node) -> str | None:
+        """The source text of a plain scalar written with a ``!`` tag, else None."""
+        start, end = node.start_mark.index, node.end_mark.index
+        if not (0 <= start < end <= len(self.source)) or self.source[start] not in "!&":
+            return None
+        raw = self.source[start:end]
+        raw = re.sub(r"\A&\S*\s+", "", raw)           # an anchor before the tag
+        if not raw.startswith("!") or _STANDARD_TAG.match(raw):
+            return None
+        return " ".join(raw.split())                    # a multi-line plain scalar folds
+
+    def kind(self, node) -> str:
+        """What ``node`` is, for a message: a mapping, a list, nothing, or its text."""
+        if isinstance(node, yaml.ScalarNode) and node.style in (None, ""):
+            written = self.written(node)
+            if written is not None:
+                return _short(written, 40)
+        return _kind(node)
 
     def literal(self, node, key: str, conditions) -> Lit:
         raw = self.text(node, key, "a literal (id or '!id')")
@@ -169,13 +259,14 @@ class _Reader:
         except FormulaError as exc:
             self.fail(node, key, exc.message)
         if lit.cond not in conditions:
-            self.fail(node, key, "unknown condition %r (not declared under conditions)" % lit.cond)
+            self.fail(node, key, "unknown condition %s: declare it under conditions"
+                      % _short(lit.cond))
         return lit
 
     def literals(self, node, key: str, conditions, allow_empty: bool = True) -> tuple[Lit, ...]:
         items = self.sequence(node, key, "literals")
         if not items and not allow_empty:
-            self.fail(node, key, "must not be empty")
+            self.fail(node, key, "must not be empty: list at least one literal")
         return tuple(self.literal(item, key, conditions) for item in items)
 
     def formula(self, node, key: str, conditions) -> tuple[str, Formula]:
@@ -186,13 +277,22 @@ class _Reader:
             self.fail(node, key, "malformed formula %s: %s" % (_short(raw), exc.message))
 
     def integer(self, node, key: str) -> int:
-        if not isinstance(node, yaml.ScalarNode) or node.tag != _INT:
-            shown = node.value if isinstance(node, yaml.ScalarNode) else _kind(node)
-            self.fail(node, key, "must be a positive integer, got %s" % _short(str(shown)))
-        try:
-            return int(yaml.SafeLoader("").construct_yaml_int(node))
-        except (ValueError, TypeError, yaml.YAMLError):
-            self.fail(node, key, "must be a positive integer, got %s" % _short(node.value))
+        """A decimal integer (``1_000`` allowed); hex, octal, sexagesimal
+        (``1:30``), floats, booleans and quoted numbers are refused."""
+        if isinstance(node, yaml.ScalarNode) and node.tag == _INT:
+            digits = node.value.strip().replace("_", "")
+            if re.fullmatch(r"[-+]?[0-9]{1,30}", digits):
+                return int(digits)
+            if re.fullmatch(r"[-+]?[0-9]+", digits):
+                self.fail(node, key, "must be a positive integer, got %s (more than 30 digits)"
+                          % _short(node.value, 30))
+            self.fail(node, key, "must be a positive integer written in decimal, got %s"
+                      % _short(node.value, 30))
+        shown = self.kind(node)
+        if isinstance(node, yaml.ScalarNode) and node.tag == _STR and re.fullmatch(
+                r"\s*[-+]?[0-9_]+\s*", node.value):
+            shown += " (a string: remove the quotes)"
+        self.fail(node, key, "must be a positive integer, got %s" % shown)
 
 
 def _kind(node) -> str:
@@ -202,7 +302,7 @@ def _kind(node) -> str:
         return "a list"
     if node.tag == _NULL:
         return "nothing"
-    return "%r" % _short(node.value, 40)
+    return _short(node.value, 40)
 
 
 def _short(text: str, limit: int = 60) -> str:
@@ -214,32 +314,195 @@ def _join(key: str, sub: str) -> str:
     return sub if not key else key + "." + sub
 
 
-def _compose(path: str):
+# ---------------------------------------------------------------------------
+# Reading and composing the YAML
+# ---------------------------------------------------------------------------
+
+def _read(path: str) -> tuple[bytes, str]:
     try:
         with open(path, "rb") as fh:
             data = fh.read(MAX_FILE_BYTES + 1)
     except OSError as exc:
-        raise InputError(path, 1, "<file>", "cannot read the file: %s" % (exc.strerror or exc)) from None
+        raise _error(path, 1, "<file>", "cannot read the file: %s" % (exc.strerror or exc)) from None
     if len(data) > MAX_FILE_BYTES:
-        raise InputError(path, 1, "<file>", "file larger than %d MB" % (MAX_FILE_BYTES >> 20))
+        raise _error(path, 1, "<file>", "file larger than %d MB: a model file is a few kB; is this "
+                     "the right file?" % (MAX_FILE_BYTES >> 20))
+    if data.startswith((b"\xff\xfe", b"\xfe\xff", b"\x00\x00\xfe\xff")):
+        raise _error(path, 1, "<file>", "the file is UTF-16 or UTF-32 text: save it as UTF-8")
+    nul = data.find(b"\x00")
+    if nul >= 0:
+        raise _error(path, data.count(b"\n", 0, nul) + 1, "<file>",
+                     "binary data (a NUL byte at byte %d): a model is a YAML text file" % nul)
     try:
         text = data.decode("utf-8")
     except UnicodeDecodeError as exc:
-        line = data[:exc.start].count(b"\n") + 1
-        raise InputError(path, line, "<file>", "not UTF-8 text (byte %d)" % exc.start) from None
+        line = data.count(b"\n", 0, exc.start) + 1
+        column = exc.start - (data.rfind(b"\n", 0, exc.start) + 1) + 1
+        raise _error(path, line, "<file>", "not UTF-8 text: byte 0x%02x at column %d cannot be "
+                     "decoded; save the file as UTF-8" % (data[exc.start], column)) from None
+    return data, text
+
+
+def _yaml_error(path: str, data: bytes, text: str, exc: yaml.YAMLError) -> InputError:
+    last_line = max(1, text.count("\n") + (0 if text.endswith("\n") else 1))
+    if isinstance(exc, yaml.reader.ReaderError):        # a character YAML does not allow
+        position = getattr(exc, "position", 0) or 0     # a byte offset in the UTF-8 text
+        line = data.count(b"\n", 0, position) + 1
+        ch = exc.character
+        code = ord(ch) if isinstance(ch, str) else int(ch or 0)
+        return _error(path, min(line, last_line), "<file>",
+                      "not valid YAML: control character U+%04X is not allowed (remove it; is this "
+                      "a binary file?)" % code)
+    mark = getattr(exc, "problem_mark", None) or getattr(exc, "context_mark", None)
+    line = mark.line + 1 if mark is not None else 1
+    problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
+    context = getattr(exc, "context", None)
+    cmark = getattr(exc, "context_mark", None)
+    message = "not valid YAML: " + (problem or "cannot parse")
+    if context:
+        message += " (%s%s)" % (context, " that starts at line %d" % (cmark.line + 1)
+                                if cmark is not None and cmark.line + 1 != line else "")
+    lines = text.splitlines()
+    source = lines[line - 1] if 0 < line <= len(lines) else ""
+    if "tag" in message or "anchor" in message or re.search(r"(^|[\s\[{,:])!", source):
+        message += "; note: YAML reads an unquoted ! as a tag, so quote negated literals " \
+                   "and formulas that start with !: '!id'"
+    elif "\t" in source[:len(source) - len(source.lstrip())]:
+        message += "; note: YAML does not allow tabs for indentation, use spaces"
+    return _error(path, min(line, last_line), "<file>", message)
+
+
+class _Composing:
+    """A collection being built: its node, its anchor, its expanded size and,
+    for a mapping, the key waiting for its value."""
+
+    __slots__ = ("node", "anchor", "size", "key")
+
+    def __init__(self, node, anchor):
+        self.node, self.anchor, self.size, self.key = node, anchor, 1, None
+
+
+def _compose(path: str):
+    """(root node or None, sha256 of the bytes, decoded text).
+
+    A loop over libyaml's events instead of ``yaml.compose``: it stops at
+    :data:`MAX_YAML_VALUES` values (each alias counted with the size of what
+    it names, so a billion-laughs bomb is refused after a few events), refuses
+    recursive and undefined aliases and a second document, and never recurses
+    (libyaml itself refuses nesting deeper than 1000)."""
+    data, text = _read(path)
+    loader = _Loader(text)
     try:
-        node = yaml.compose(text, Loader=_Loader)
+        root = _compose_events(path, loader)
     except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None) or getattr(exc, "context_mark", None)
-        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
-        raise InputError(path, mark.line + 1 if mark else 1, "<file>",
-                         "not valid YAML: %s" % problem) from None
-    except RecursionError:
-        raise InputError(path, 1, "<file>", "not valid YAML: nested too deeply") from None
-    if node is None:
-        raise InputError(path, 1, "<file>", "empty file: a model needs at least the keys "
-                         "btmc, name, conditions, goals and actions")
-    return node, hashlib.sha256(data).hexdigest()
+        raise _yaml_error(path, data, text, exc) from None
+    except RecursionError:                               # the pure-Python parser, no libyaml
+        raise _error(path, 1, "<file>", "not valid YAML: nested too deeply") from None
+    finally:
+        loader.dispose()
+    if root is None:
+        raise _error(path, 1, "<file>", "empty file: a model needs at least the keys btmc, name, "
+                     "conditions, goals and actions (docs/model-format.md)")
+    return root, hashlib.sha256(data).hexdigest(), text
+
+
+def _compose_events(path: str, loader):
+    anchors: dict[str, object] = {}          # anchor -> node
+    anchor_line: dict[str, int] = {}
+    sizes: dict[str, int] = {}               # anchor -> expanded size (complete nodes only)
+    stack: list[_Composing] = []
+    root = None
+    documents = 0
+    total = 0                                # values so far, aliases expanded
+    scalar_event, alias_event = yaml.ScalarEvent, yaml.AliasEvent
+    starts = {yaml.SequenceStartEvent: yaml.SequenceNode, yaml.MappingStartEvent: yaml.MappingNode}
+    ends = (yaml.SequenceEndEvent, yaml.MappingEndEvent)
+    scalar_node, sequence_node = yaml.ScalarNode, yaml.SequenceNode
+    resolve, get_event = loader.resolve, loader.get_event
+    too_many = ("more than %d YAML values: a model is much smaller; is this the right file?"
+                % MAX_YAML_VALUES)
+
+    def fail(mark, message):
+        raise _error(path, mark.line + 1 if mark is not None else 1, "<file>", message)
+
+    def register(anchor, node, mark):
+        if anchor in anchors:
+            fail(mark, "duplicate YAML anchor &%s (first at line %d): give it another name"
+                 % (anchor[:40], anchor_line[anchor]))
+        anchors[anchor] = node
+        anchor_line[anchor] = mark.line + 1
+
+    while True:
+        ev = get_event()
+        if ev is None:
+            break
+        kind = type(ev)
+        if kind is scalar_event:
+            tag = ev.tag
+            if tag is None or tag == "!":
+                tag = resolve(scalar_node, ev.value, ev.implicit)
+            node = scalar_node(tag, ev.value, ev.start_mark, ev.end_mark, ev.style)
+            size = new = 1
+            if ev.anchor is not None:
+                register(ev.anchor, node, ev.start_mark)
+                sizes[ev.anchor] = 1
+        elif kind in starts:
+            cls = starts[kind]
+            tag = ev.tag
+            if tag is None or tag == "!":
+                tag = resolve(cls, None, ev.implicit)
+            node = cls(tag, [], ev.start_mark, None, ev.flow_style)
+            total += 1
+            if total > MAX_YAML_VALUES:
+                fail(ev.start_mark, too_many)
+            if ev.anchor is not None:
+                register(ev.anchor, node, ev.start_mark)
+            stack.append(_Composing(node, ev.anchor))
+            continue
+        elif kind in ends:
+            done = stack.pop()
+            node, size = done.node, done.size
+            node.end_mark = ev.end_mark
+            if done.anchor is not None:
+                sizes[done.anchor] = size
+            new = 0                                  # counted at its start, its values as they came
+        elif kind is alias_event:
+            name = ev.anchor
+            if name not in anchors:
+                fail(ev.start_mark, "YAML alias *%s names no anchor (write &%s on a value before "
+                     "it)" % (name[:40], name[:40]))
+            if name not in sizes:
+                fail(ev.start_mark, "recursive YAML alias *%s: a value cannot contain itself"
+                     % name[:40])
+            node, size = anchors[name], sizes[name]
+            new = size
+            if total + size > MAX_YAML_VALUES:
+                fail(ev.start_mark, "YAML aliases expand to more than %d values (an alias bomb?): "
+                     "write the values out or alias less" % MAX_YAML_VALUES)
+        else:
+            if kind is yaml.DocumentStartEvent:
+                documents += 1
+                if documents > 1:
+                    fail(ev.start_mark, "a second YAML document (---): a model file holds one "
+                         "document; split it into two files")
+            continue
+        # a complete value: count it and hang it under its parent
+        total += new
+        if total > MAX_YAML_VALUES:
+            fail(ev.start_mark, too_many)
+        if not stack:
+            root = node
+            continue
+        top = stack[-1]
+        top.size += size
+        if type(top.node) is sequence_node:
+            top.node.value.append(node)
+        elif top.key is None:
+            top.key = node
+        else:
+            top.node.value.append((top.key, node))
+            top.key = None
+    return root
 
 
 # ---------------------------------------------------------------------------
@@ -251,27 +514,51 @@ def load(path: str) -> Model:
 
     Raises :class:`~btmc.errors.InputError` on the first problem.
     """
-    root, digest = _compose(path)
-    r = _Reader(path)
+    collecting = gc.isenabled()
+    gc.disable()        # up to a million new objects and no cycles: the collector only slows it
+    try:
+        return _load(path)
+    finally:
+        if collecting:
+            gc.enable()
+
+
+def _load(path: str) -> Model:
+    root, digest, source = _compose(path)
+    r = _Reader(path, source)
+    if not isinstance(root, yaml.MappingNode):
+        r.fail(root, "<file>", "a model is a YAML mapping of keys (btmc, name, conditions, goals, "
+               "actions), got %s" % r.kind(root))
     top = {k: (knode, vnode) for k, knode, vnode in r.mapping(root, "", "a mapping of keys")}
+    if "btmc" in top:
+        vnode = top["btmc"][1]
+        if not (isinstance(vnode, yaml.ScalarNode) and vnode.tag == _INT
+                and vnode.value.strip() == str(FORMAT_VERSION)):
+            shown = r.kind(vnode)
+            if isinstance(vnode, yaml.ScalarNode) and vnode.tag == _STR \
+                    and vnode.value.strip() == str(FORMAT_VERSION):
+                shown += " (a string: write btmc: %d without quotes)" % FORMAT_VERSION
+            r.fail(vnode, "btmc", "unsupported format version %s: this btmc reads version %d "
+                   "(write btmc: %d)" % (shown, FORMAT_VERSION, FORMAT_VERSION))
+    else:
+        r.fail(root, "btmc", "required key missing: a model starts with btmc: %d (the format "
+               "version); is this a btmc model file?" % FORMAT_VERSION)
     for k, (knode, _) in top.items():
         if k not in TOP_KEYS:
-            r.fail(knode, k, "unknown key (expected one of: %s)" % ", ".join(TOP_KEYS))
-    if "btmc" not in top:
-        r.fail(1, "btmc", "required key missing: the format version, btmc: %d" % FORMAT_VERSION)
-    vnode = top["btmc"][1]
-    if not (isinstance(vnode, yaml.ScalarNode) and vnode.tag == _INT and vnode.value.strip() == "1"):
-        shown = vnode.value if isinstance(vnode, yaml.ScalarNode) else _kind(vnode)
-        r.fail(vnode, "btmc", "unsupported format version %s (this btmc reads version %d)"
-               % (_short(shown), FORMAT_VERSION))
+            r.fail(knode, k, "unknown key%s (expected one of: %s)" % (_did_you_mean(k, TOP_KEYS),
+                                                                      ", ".join(TOP_KEYS)))
     for k in ("name", "conditions", "goals", "actions"):
         if k not in top:
-            r.fail(1, k, "required key missing")
+            r.fail(root, k, "required key missing (docs/model-format.md)")
     lines = {k: knode.start_mark.line + 1 for k, (knode, _) in top.items()}
     name = r.text(top["name"][1], "name").strip()
     if not name:
         r.fail(top["name"][1], "name", "must be a non-empty string")
-    description = r.text(top["description"][1], "description").strip() if "description" in top else ""
+    description = ""
+    if "description" in top:
+        dnode = top["description"][1]
+        if not (isinstance(dnode, yaml.ScalarNode) and dnode.tag == _NULL):
+            description = r.text(dnode, "description").strip()
 
     conditions = _conditions(r, top["conditions"][1], lines)
     constraints = _constraints(r, top.get("constraints", (None, None))[1], conditions)
@@ -284,10 +571,16 @@ def load(path: str) -> Model:
                  simulation=top["simulation"][1] if "simulation" in top else None)
 
 
+def _did_you_mean(key: str, known) -> str:
+    import difflib
+    close = difflib.get_close_matches(key[:100], known, n=1, cutoff=0.75)
+    return " (did you mean %s?)" % close[0] if close else ""
+
+
 def _conditions(r: _Reader, node, lines) -> dict[str, str]:
     items = r.mapping(node, "conditions", "a mapping from condition ids to labels")
     if not items:
-        r.fail(node, "conditions", "must declare at least one condition")
+        r.fail(node, "conditions", "must declare at least one condition (id: label)")
     out: dict[str, str] = {}
     for cid, knode, vnode in items:
         key = "conditions." + cid
@@ -300,16 +593,17 @@ def _conditions(r: _Reader, node, lines) -> dict[str, str]:
 
 
 def _check_id(r: _Reader, node, key: str, ident: str) -> None:
-    if not IDENT.match(ident) or ident in RESERVED:
-        r.fail(node, key, "%s is not a valid id: use [a-z_][a-z0-9_]*, not true or false"
-               % _short(ident))
+    problem = id_problem(ident)
+    if problem is not None:
+        r.fail(node, key, "%s is not a valid id: %s (ids are [a-z_][a-z0-9_]*, not true or false)"
+               % (_short(ident), problem))
 
 
 def _constraints(r: _Reader, node, conditions) -> tuple[Constraint, ...]:
     if node is None:
         return ()
     out = []
-    for i, item in enumerate(r.sequence(node, "constraints", "formulas")):
+    for item in r.sequence(node, "constraints", "formulas"):
         text, f = r.formula(item, "constraints", conditions)
         out.append(Constraint(text.strip(), f, item.start_mark.line + 1))
     return tuple(out)
@@ -325,14 +619,19 @@ def _actions(r: _Reader, node, conditions, lines) -> tuple[Action, ...]:
         _check_id(r, knode, key, aid)
         line = knode.start_mark.line + 1
         lines[key] = line
-        fields = {k: (kn, vn) for k, kn, vn in r.mapping(body, key, "a mapping of action keys")}
+        fields = {k: (kn, vn) for k, kn, vn in r.mapping(body, key, "a mapping of action keys "
+                                                          "(label, pre, post, ...)")}
         for k, (kn, _) in fields.items():
             if k not in ACTION_KEYS:
-                r.fail(kn, key + "." + k, "unknown action key (expected one of: %s)"
-                       % ", ".join(ACTION_KEYS))
+                r.fail(kn, key + "." + k, "unknown action key%s (expected one of: %s)"
+                       % (_did_you_mean(k, ACTION_KEYS), ", ".join(ACTION_KEYS)))
         if "post" not in fields:
-            r.fail(knode, key + ".post", "required key missing: an action needs at least one objective")
-        label = r.text(fields["label"][1], key + ".label").strip() if "label" in fields else aid
+            r.fail(knode, key + ".post", "required key missing: an action needs at least one "
+                   "objective (post: [id])")
+        label = aid
+        if "label" in fields and not (isinstance(fields["label"][1], yaml.ScalarNode)
+                                      and fields["label"][1].tag == _NULL):
+            label = r.text(fields["label"][1], key + ".label").strip() or aid
         pre = r.literals(fields["pre"][1], key + ".pre", conditions) if "pre" in fields else ()
         post = r.literals(fields["post"][1], key + ".post", conditions, allow_empty=False)
         effects = r.literals(fields["effects"][1], key + ".effects", conditions) \
@@ -343,11 +642,13 @@ def _actions(r: _Reader, node, conditions, lines) -> tuple[Action, ...]:
             for item in r.sequence(fields["changes"][1], key + ".changes", "condition ids"):
                 cid = r.text(item, key + ".changes", "a condition id").strip()
                 if cid.startswith("!"):
-                    r.fail(item, key + ".changes", "%s: changes lists condition ids, not literals"
-                           % _short(cid))
+                    r.fail(item, key + ".changes", "%s: changes lists condition ids, not literals "
+                           "(write %s)" % (_short(cid), _short(cid[1:].strip(), 40)))
                 if cid not in conditions:
-                    r.fail(item, key + ".changes",
-                           "unknown condition %s (not declared under conditions)" % _short(cid))
+                    problem = id_problem(cid)
+                    r.fail(item, key + ".changes", "%s %s" % (
+                        _short(cid), "is not a condition id (%s)" % problem if problem else
+                        "is an unknown condition: declare it under conditions"))
                 if cid not in changes:
                     changes.append(cid)
         duration = 1
@@ -356,21 +657,21 @@ def _actions(r: _Reader, node, conditions, lines) -> tuple[Action, ...]:
             duration = r.integer(dnode, key + ".duration")
             if not 1 <= duration <= MAX_DURATION:
                 r.fail(dnode, key + ".duration", "must be a positive integer of at most %d ticks, "
-                       "got %s" % (MAX_DURATION, _short(str(duration), 30)))
+                       "got %s" % (MAX_DURATION, _short(dnode.value, 30)))
         out.append(Action(aid, label, pre, post, effects, tuple(changes), duration, line))
     return tuple(out)
 
 
 def _no_contradiction(r: _Reader, fields, key, post, effects) -> None:
-    seen: dict[str, Lit] = {}
+    seen: dict[str, tuple[Lit, str]] = {}
     for where, lits in (("post", post), ("effects", effects)):
         for lit in lits:
             other = seen.get(lit.cond)
-            if other is not None and other != lit:
+            if other is not None and other[0] != lit:
                 r.fail(fields[where][1], key + "." + where,
-                       "%s and %s together in post + effects: a completion cannot make both true"
-                       % (other, lit))
-            seen[lit.cond] = lit
+                       "%s (in %s) and %s (in %s) together: a completion cannot make both true; "
+                       "remove one" % (other[0], other[1], lit, where))
+            seen[lit.cond] = (lit, where)
 
 
 def _disturbances(r: _Reader, node, conditions, lines) -> tuple[Disturbance, ...]:
@@ -384,17 +685,20 @@ def _disturbances(r: _Reader, node, conditions, lines) -> tuple[Disturbance, ...
         fields = {k: (kn, vn) for k, kn, vn in r.mapping(body, key, "a mapping with when and effect")}
         for k, (kn, _) in fields.items():
             if k not in DISTURBANCE_KEYS:
-                r.fail(kn, key + "." + k, "unknown disturbance key (expected when, effect)")
+                r.fail(kn, key + "." + k, "unknown disturbance key%s (expected when, effect)"
+                       % _did_you_mean(k, DISTURBANCE_KEYS))
         for k in DISTURBANCE_KEYS:
             if k not in fields:
-                r.fail(knode, key + "." + k, "required key missing")
+                r.fail(knode, key + "." + k, "required key missing (a disturbance has when: "
+                       "formula and effect: [literals])")
         text, when = r.formula(fields["when"][1], key + ".when", conditions)
         effect = r.literals(fields["effect"][1], key + ".effect", conditions, allow_empty=False)
         seen: dict[str, Lit] = {}
         for lit in effect:
             if seen.get(lit.cond, lit) != lit:
                 r.fail(fields["effect"][1], key + ".effect",
-                       "%s and %s together: an effect cannot make both true" % (seen[lit.cond], lit))
+                       "%s and %s together: an effect cannot make both true; remove one"
+                       % (seen[lit.cond], lit))
             seen[lit.cond] = lit
         out.append(Disturbance(did, text.strip(), when, effect, knode.start_mark.line + 1))
     return tuple(out)

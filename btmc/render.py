@@ -66,3 +66,74 @@ def and_or_text(ao: AndOrTree) -> str:
             label += " (no conditions: true)"
         lines.append("%s%s" % ("    " * depth[n["id"]], label))
     return "\n".join(lines)
+
+
+# ---------------------------------------------------------------------------
+# btmc check
+# ---------------------------------------------------------------------------
+
+def _where(tree, res) -> str:
+    if res.id == "convergence":
+        if res.status == "holds":
+            text = "by Theorem 1 (all premises hold)" if res.by == "theorem-1" else "by the %s engine" % res.by
+            if res.confirmed_by:
+                text += ", confirmed by the %s engine" % res.confirmed_by
+            if res.longest is not None:
+                text += "; longest run %d of %d ticks" % (res.longest, res.bound)
+            return text
+        if res.failures:
+            kinds = ", ".join(f.witness["kind"] for f in res.failures)
+            return "%s (%s engine)" % (kinds, res.by)
+        return res.note
+    if res.failures:
+        nodes = [f.node for f in res.failures if f.node is not None]
+        if res.id == "assumption-2":
+            return ", ".join("option %d / node %d" % (f.witness["option"], f.node) for f in res.failures)
+        return ", ".join(tree.describe(k) for k in dict.fromkeys(nodes)) or "-"
+    if res.undecided:
+        return "undecided: %s" % ", ".join(str(x) for x in res.undecided[:8])
+    return ""
+
+
+def check_text(report) -> str:
+    from .verdict import CHECK_IDS
+    tree = report.tree
+    m = tree.model
+    lines = ["btmc check: %s (%s)" % (m.name, m.path),
+             "tree: %d nodes, %d action nodes, %d conditions; Theorem 1 bound sum tau = %d"
+             % (len(tree), len(tree.action_nodes), len(m.conditions), tree.sum_tau), ""]
+    rows = [[cid, report.checks[cid].status, _where(tree, report.checks[cid])] for cid in CHECK_IDS]
+    lines.append(table(["check", "status", "where"], rows))
+    lines.append("")
+    dead = report.dead_nodes
+    lines.append("dead action nodes (never selected in D): %s"
+                 % (", ".join(tree.describe(k) for k in dead) if dead else "none"))
+    if report.disturbances:
+        lines.append("disturbances: " + ", ".join("%s %s" % (k, v["status"]) for k, v in report.disturbances.items()))
+    conv = report.convergence
+    if conv is not None and conv.regions:
+        r = conv.regions
+        lines.append("regions: |D| = %d, |S0| = %d, |S0^AO| = %d, |ROA| = %d (S0^AO %s ROA)"
+                     % (r["D"], r["S0"], r["S0_AO"], r["roa"], "within" if r["S0_AO_in_roa"] else "NOT within"))
+        if conv.roa_examples:
+            lines.append("  converging from outside S0^AO, e.g.: " +
+                         "; ".join("{%s}" % ", ".join(s) for s in conv.roa_examples[:3]))
+    for note in recursion_notes(tree):
+        lines.append("note: " + note)
+    failures = [(cid, f) for cid in CHECK_IDS for f in report.checks[cid].failures]
+    if failures:
+        lines.append("")
+        lines.append("Why:")
+        for cid, f in failures:
+            lines.append("  [%s] %s" % (cid, f.message))
+            w = f.witness
+            if cid != "convergence" and "state" in w:
+                lines.append("      state: {%s}" % ", ".join(w["state"]))
+                if "next" in w:
+                    lines.append("      next:  {%s}" % ", ".join(w["next"]))
+    bad = {k: v for k, v in report.disturbances.items() if v["status"] == "not rejected"}
+    for k, v in bad.items():
+        lines.append("  [disturbance] %s" % v["message"])
+    lines.append("")
+    lines.append("verdict: %s" % report.verdict.upper())
+    return "\n".join(lines) + "\n"

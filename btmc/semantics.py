@@ -136,3 +136,38 @@ class Semantics:
         for t in self.complete_successors(s, k):
             out.append((t, 0, "complete"))
         return out
+
+
+def node_statuses(tree: Tree, values) -> tuple[list[str], list[bool]]:
+    """Every node's status *if it were ticked* in the state ``values`` (Table
+    I, computed bottom-up over the whole tree) and whether the tick from the
+    root reaches it.  O(nodes); used to validate witnesses that talk about
+    inner nodes (Assumption 2) and to colour pictures."""
+    from .tree import ACTION, CONDITION, FAILURE, SEQUENCE, SUCCESS
+    n = len(tree)
+    status = [RUNNING] * n
+    for i in range(n - 1, -1, -1):
+        k = tree.kind[i]
+        if k == CONDITION:
+            status[i] = SUCCESS if bool(values[tree.cond[i]]) == bool(tree.positive[i]) else FAILURE
+        elif k == ACTION:
+            status[i] = RUNNING
+        else:
+            go_on = SUCCESS if k == SEQUENCE else FAILURE
+            st = go_on
+            for c in tree.children(i):
+                if status[c] != go_on:
+                    st = status[c]
+                    break
+            status[i] = st
+    reached = [False] * n
+    reached[0] = True
+    for i in range(n):
+        if not reached[i] or tree.kind[i] in (CONDITION, ACTION):
+            continue
+        go_on = SUCCESS if tree.kind[i] == SEQUENCE else FAILURE
+        for c in tree.children(i):
+            reached[c] = True
+            if status[c] != go_on:
+                break
+    return status, reached

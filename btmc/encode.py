@@ -1,0 +1,330 @@
+"""Z3 encoding of states, the tick and the transitions (spec sections 3-4).
+
+A state is one Z3 Bool per condition (``x``); the successor state ``s'`` of a
+step of action ``a`` is ``x`` with the conditions ``a`` may write
+(``changes(a)`` and the conditions of ``post(a) + effects(a)``: the set ``W``)
+replaced by primed copies ``y``.  The frame rule is thereby built in: a
+condition outside ``W`` is the same term in ``s`` and ``s'``.
+
+:class:`Encoding` builds the terms of the whole tree once and memoises them:
+``Success``/``Failure`` of every node (Table I), ``reach`` (the tick reaches a
+node; ``sel_k = reach(k)`` for an action node ``k``), ``S0``, ``F0``, ``AO``
+(Definition 9) and ``D``.
+
+:class:`View` gives the terms a query about one step with write set ``W``
+needs, on both sides.  A node that reads no condition in ``W`` has the same
+status in ``s`` and ``s'``; its term is shared between the sides, and only
+the nodes above the written conditions are rebuilt for ``s'``.  A view is
+either
+
+* ``exact``: untouched nodes use their full terms (the query is the spec's
+  formula, literally), or
+* ``local``: untouched nodes are abstracted by fresh Booleans (a PPA keeps
+  "Success iff its condition holds", an option keeps "never Success"), which
+  over-approximates the states: if the local query is unsatisfiable so is the
+  exact one.  The checks ask the local query first and fall back to the
+  exact one only when the local witness does not validate on the explicit
+  semantics (docs/design.md, "Local first").
+"""
+
+from __future__ import annotations
+
+import z3
+
+from .formula import And, Const, Iff, Implies, Lit, Not, Or, Var, fold
+from .tree import ACTION, CONDITION, FALLBACK, SEQUENCE, Tree
+
+
+def mask_of(model, conditions) -> int:
+    return sum(1 << model.index[c] for c in conditions)
+
+
+class Encoding:
+    """Memoised Z3 terms of one tree over the state variables ``x``."""
+
+    def __init__(self, tree: Tree, ctx: z3.Context | None = None):
+        self.tree = tree
+        self.model = model = tree.model
+        self.ctx = ctx or z3.main_ctx()
+        names = list(model.conditions)
+        self.x = [z3.Bool(c, self.ctx) for c in names]
+        self.y = [z3.Bool(c + "'", self.ctx) for c in names]
+        self.nx = [z3.Not(v) for v in self.x]
+        self.ny = [z3.Not(v) for v in self.y]
+        self.true = z3.BoolVal(True, self.ctx)
+        self.false = z3.BoolVal(False, self.ctx)
+        self.reads = self._reads()
+        self.constraint_masks = [self._vars_mask(c.formula) for c in model.constraints]
+        self.domain_terms = [self.formula(c.formula) for c in model.constraints]
+        self._succ: dict[int, z3.BoolRef] = {}
+        self._fail: dict[int, z3.BoolRef] = {}
+        self._reach: dict[int, z3.BoolRef] = {0: self.true}
+        self._ao: dict[int, z3.BoolRef] = {}
+        self._free: dict[tuple, z3.BoolRef] = {}
+
+    # -- conditions and formulas ------------------------------------------
+    def _vars_mask(self, f) -> int:
+        idx = self.model.index
+        return fold(f, lambda n, k: (1 << idx[n.name]) if isinstance(n, Var)
+                    else (0 if not k else _or_all(k)))
+
+    def _reads(self) -> list[int]:
+        """Bit mask of the conditions read in each node's subtree."""
+        t = self.tree
+        reads = [0] * len(t)
+        for i in range(len(t) - 1, -1, -1):
+            if t.kind[i] == CONDITION:
+                reads[i] = 1 << t.cond[i]
+            c, end, m = i + 1, i + t.size[i], 0
+            while c < end:
+                m |= reads[c]
+                c += t.size[c]
+            reads[i] |= m
+        return reads
+
+    def var(self, i: int, written: int = 0, positive: bool = True) -> z3.BoolRef:
+        """Condition ``i`` in ``s`` (or in ``s'`` when bit ``i`` of ``written``)."""
+        if written >> i & 1:
+            return self.y[i] if positive else self.ny[i]
+        return self.x[i] if positive else self.nx[i]
+
+    def lit(self, lit: Lit, written: int = 0) -> z3.BoolRef:
+        return self.var(self.model.index[lit.cond], written, lit.positive)
+
+    def formula(self, f, written: int = 0, fixed: dict[int, bool] | None = None) -> z3.BoolRef:
+        """``f`` over ``s`` (or ``s'`` on the ``written`` conditions; ``fixed``
+        gives constants for some conditions, as a disturbance's effect does)."""
+        idx = self.model.index
+
+        def combine(node, k):
+            if isinstance(node, Var):
+                i = idx[node.name]
+                if fixed is not None and i in fixed:
+                    return self.true if fixed[i] else self.false
+                return self.var(i, written)
+            if isinstance(node, Const):
+                return self.true if node.value else self.false
+            if isinstance(node, Not):
+                return z3.Not(k[0])
+            if isinstance(node, And):
+                return z3.And(k)
+            if isinstance(node, Or):
+                return z3.Or(k)
+            if isinstance(node, Implies):
+                return z3.Implies(k[0], k[1])
+            assert isinstance(node, Iff)
+            return k[0] == k[1]
+        return fold(f, combine)
+
+    def domain(self, written: int = 0, fixed: dict[int, bool] | None = None) -> list[tuple[int, z3.BoolRef]]:
+        """``D`` as ``(constraint index, term)``: over ``s`` when nothing is
+        written; else only the constraints that read a written (or fixed)
+        condition, over ``s'`` -- the others hold in ``s'`` because they hold
+        in ``s``."""
+        if not written and not fixed:
+            return list(enumerate(self.domain_terms))
+        touched = written | sum(1 << i for i in (fixed or {}))
+        return [(j, self.formula(c.formula, written, fixed)) for j, c in enumerate(self.model.constraints)
+                if self.constraint_masks[j] & touched]
+
+    # -- exact node terms over s -------------------------------------------
+    def status(self, i: int) -> tuple[z3.BoolRef, z3.BoolRef]:
+        """``(Success_i(s), Failure_i(s))`` by Table I, built bottom-up once."""
+        if i not in self._succ:
+            t = self.tree
+            for j in range(i + t.size[i] - 1, i - 1, -1):
+                if j not in self._succ:
+                    self._succ[j], self._fail[j] = self.combine(j, lambda c: (self._succ[c], self._fail[c]))
+        return self._succ[i], self._fail[i]
+
+    def combine(self, i: int, child_status, written: int = 0) -> tuple[z3.BoolRef, z3.BoolRef]:
+        """Success and Failure of node ``i`` from its children's (Table I)."""
+        t = self.tree
+        k = t.kind[i]
+        if k == CONDITION:
+            v = self.var(t.cond[i], written, bool(t.positive[i]))
+            return v, z3.Not(v)
+        if k == ACTION:
+            return self.false, self.false
+        kids = [child_status(c) for c in t.children(i)]
+        go = 0 if k == SEQUENCE else 1            # index of the status that lets the tick go on
+        decided, prefix = [], []
+        for st in kids:
+            decided.append(_and(prefix + [st[1 - go]], self))
+            prefix.append(st[go])
+        through = _and(prefix, self)
+        stop = _or(decided, self)
+        return (through, stop) if k == SEQUENCE else (stop, through)
+
+    def reach(self, i: int) -> z3.BoolRef:
+        """The tick reaches node ``i`` in ``s``; ``sel_k`` for an action node."""
+        if i not in self._reach:
+            t = self.tree
+            p = t.parent[i]
+            go = 0 if t.kind[p] == SEQUENCE else 1
+            left = [self.status(c)[go] for c in t.children(p) if c < i]
+            self._reach[i] = _and([self.reach(p)] + left, self)
+        return self._reach[i]
+
+    def ao(self, i: int = 0) -> z3.BoolRef:
+        """``AO`` of the And-Or subtree at node ``i`` (Definition 9) over ``s``."""
+        if i not in self._ao:
+            t = self.tree
+            for j in range(i + t.size[i] - 1, i - 1, -1):
+                if j not in self._ao and t.kind[j] != ACTION:
+                    self._ao[j] = self.combine_ao(j, lambda c: self._ao.get(c))
+        return self._ao[i]
+
+    def combine_ao(self, i: int, child_ao, written: int = 0) -> z3.BoolRef:
+        t = self.tree
+        k = t.kind[i]
+        if k == CONDITION:
+            return self.var(t.cond[i], written, bool(t.positive[i]))
+        kids = [child_ao(c) for c in t.children(i) if t.kind[c] != ACTION]
+        return _and(kids, self) if k == SEQUENCE else _or(kids, self)
+
+    def free(self, *key) -> z3.BoolRef:
+        if key not in self._free:
+            self._free[key] = z3.Bool("_%s%d" % key, self.ctx)
+        return self._free[key]
+
+
+def _or_all(values) -> int:
+    out = 0
+    for v in values:
+        out |= v
+    return out
+
+
+def _and(parts, enc):
+    parts = [p for p in parts if not z3.is_true(p)]
+    if any(z3.is_false(p) for p in parts):
+        return enc.false
+    return enc.true if not parts else parts[0] if len(parts) == 1 else z3.And(parts)
+
+
+def _or(parts, enc):
+    parts = [p for p in parts if not z3.is_false(p)]
+    if any(z3.is_true(p) for p in parts):
+        return enc.true
+    return enc.false if not parts else parts[0] if len(parts) == 1 else z3.Or(parts)
+
+
+class View:
+    """Terms for a query about one step that writes the conditions in
+    ``written`` (a bit mask).  ``primed=False`` is the state ``s``,
+    ``primed=True`` the successor ``s'``; see the module docstring for
+    ``exact`` versus local views."""
+
+    def __init__(self, enc: Encoding, written: int, exact: bool):
+        self.enc, self.written, self.exact = enc, written, exact
+        self.tree = enc.tree
+        self._st: dict[tuple[int, bool], tuple] = {}
+        self._ao: dict[tuple[int, bool], z3.BoolRef] = {}
+        self._reach: dict[tuple[int, bool], z3.BoolRef] = {}
+        self.side: list[z3.BoolRef] = []       # facts about the abstraction's fresh Booleans
+
+    def touched(self, i: int) -> bool:
+        return bool(self.enc.reads[i] & self.written)
+
+    # -- statuses -----------------------------------------------------------
+    def status(self, i: int, primed: bool) -> tuple[z3.BoolRef, z3.BoolRef]:
+        key = (i, primed and self.touched(i))
+        if key in self._st:
+            return self._st[key]
+        if not self.touched(i):
+            st = self.enc.status(i) if self.exact else self._abstract(i)
+        elif self.exact and not primed:
+            st = self.enc.status(i)
+        else:
+            st = self._build(i, primed)
+        self._st[key] = st
+        return st
+
+    def _build(self, i: int, primed: bool):
+        """Bottom-up over the touched part of ``i``'s subtree, without recursion."""
+        t, enc = self.tree, self.enc
+        written = self.written if primed else 0
+        order, todo = [], [i]
+        while todo:
+            j = todo.pop()
+            order.append(j)
+            todo.extend(c for c in t.children(j) if self.touched(c) and (c, primed) not in self._st)
+        for j in reversed(order):
+            if (j, primed) not in self._st:
+                self._st[(j, primed)] = enc.combine(j, lambda c: self.status(c, primed), written)
+        return self._st[(i, primed)]
+
+    def _abstract(self, i: int):
+        """Sound abstraction of an untouched node (local views)."""
+        t, enc = self.tree, self.enc
+        k = t.kind[i]
+        if k in (CONDITION, ACTION):
+            return enc.combine(i, None)
+        if k == FALLBACK and t.literal(i) is not None:       # a PPA: Success iff its condition
+            c = enc.var(t.cond[i], 0, bool(t.positive[i]))
+            return c, z3.And(z3.Not(c), enc.free("F", i))
+        last = i + t.size[i] - 1
+        if k == SEQUENCE and t.kind[last] == ACTION and t.parent[last] == i:
+            return enc.false, enc.free("F", i)                # an option: never Success
+        s, f = enc.free("S", i), enc.free("F", i)
+        self.side.append(z3.Not(z3.And(s, f)))
+        return s, f
+
+    def success(self, i: int, primed: bool) -> z3.BoolRef:
+        return self.status(i, primed)[0]
+
+    def failure(self, i: int, primed: bool) -> z3.BoolRef:
+        return self.status(i, primed)[1]
+
+    def running(self, i: int, primed: bool) -> z3.BoolRef:
+        s, f = self.status(i, primed)
+        return _and([_not(s, self.enc), _not(f, self.enc)], self.enc)
+
+    def reach(self, i: int, primed: bool) -> z3.BoolRef:
+        """The tick reaches ``i`` (``sel_i`` for an action node)."""
+        if self.exact and not primed:
+            return self.enc.reach(i)
+        key = (i, primed)
+        if key not in self._reach:
+            path = self.tree.path(i)
+            parts = []
+            for p, child in zip(path, path[1:]):
+                go = 0 if self.tree.kind[p] == SEQUENCE else 1
+                parts.extend(self.status(c, primed)[go] for c in self.tree.children(p) if c < child)
+            self._reach[key] = _and(parts, self.enc)
+        return self._reach[key]
+
+    # -- And-Or ---------------------------------------------------------------
+    def ao(self, i: int, primed: bool) -> z3.BoolRef:
+        key = (i, primed and self.touched(i))
+        if key in self._ao:
+            return self._ao[key]
+        t, enc = self.tree, self.enc
+        if not self.touched(i) or (self.exact and not primed):
+            if self.exact or t.kind[i] == CONDITION:
+                term = enc.ao(i)
+            else:
+                term = enc.free("A", i)
+        else:
+            written = self.written if primed else 0
+            order, todo = [], [i]
+            while todo:
+                j = todo.pop()
+                order.append(j)
+                todo.extend(c for c in t.children(j) if t.kind[c] != ACTION and self.touched(c)
+                            and (c, primed) not in self._ao)
+            for j in reversed(order):
+                if (j, primed) not in self._ao:
+                    self._ao[(j, primed)] = enc.combine_ao(j, lambda c: self.ao(c, primed), written)
+            term = self._ao[(i, primed)]
+        self._ao[key] = term
+        return term
+
+
+def _not(term, enc):
+    if z3.is_true(term):
+        return enc.false
+    if z3.is_false(term):
+        return enc.true
+    return z3.Not(term)

@@ -1,0 +1,132 @@
+"""``btmc export MODEL --to FORMAT [-o FILE]`` (docs/export.md).
+
+Formats: ``btcpp`` (BehaviorTree.CPP v4 XML), ``py_trees`` (a Python module
+for py_trees 2.x), ``dot`` (Graphviz text), ``svg`` and ``png`` (pictures,
+drawn by matplotlib unless ``--renderer dot`` is asked and Graphviz is
+installed).  The whole output is computed before anything is written;
+errors are one line on stderr with exit status 2 and write nothing.
+"""
+
+from __future__ import annotations
+
+import sys
+
+from ..cli import EXIT_OK, UsageError, write_output
+from ..commands import add_model_arguments, load_tree
+
+FORMATS = ("btcpp", "py_trees", "dot", "svg", "png")
+PICTURES = ("dot", "svg", "png")
+RENDERERS = ("python", "dot")
+
+
+def register(sub) -> None:
+    p = sub.add_parser("export", help="export the tree: BehaviorTree.CPP XML, py_trees, DOT, SVG, PNG",
+                       description="Export the backward chained tree of MODEL for other tools "
+                                   "(docs/export.md).")
+    add_model_arguments(p)
+    p.add_argument("--to", required=True, choices=FORMATS, metavar="FORMAT",
+                   help="one of: %s" % ", ".join(FORMATS))
+    p.add_argument("-o", "--output", metavar="FILE",
+                   help="write to FILE (written whole or not at all; default: stdout)")
+    p.add_argument("--state", metavar="C1,C2,...",
+                   help="dot/svg/png: colour the tick of this state (the listed conditions "
+                        "true, all others false) as in Fig. 6")
+    p.add_argument("--acc", action="store_true",
+                   help="list the ACC (Lemma 2) of every action (btcpp: as XML comments)")
+    p.add_argument("--renderer", choices=RENDERERS, default="python",
+                   help="svg/png: the built-in matplotlib renderer (default) or Graphviz dot "
+                        "(used when installed, otherwise the built-in one with a warning)")
+    p.set_defaults(func=cmd_export)
+
+
+def _check_options(args) -> None:
+    fmt = args.to
+    if args.state is not None and fmt not in PICTURES:
+        raise UsageError("btmc export: --state applies to --to dot, svg or png, not %s" % fmt)
+    if args.acc and fmt not in PICTURES + ("btcpp",):
+        raise UsageError("btmc export: --acc applies to --to btcpp, dot, svg or png, not %s" % fmt)
+    if args.renderer != "python" and fmt not in ("svg", "png"):
+        raise UsageError("btmc export: --renderer applies to --to svg or png, not %s" % fmt)
+    if fmt == "png" and args.output in (None, "-") and sys.stdout.isatty():
+        raise UsageError("btmc export: refusing to write a binary PNG to a terminal; "
+                         "use -o FILE or redirect stdout")
+
+
+def _state(model, text):
+    from .witness import StateError, parse_state
+    if text is None:
+        return None
+    try:
+        return parse_state(model, text)
+    except StateError as exc:
+        raise UsageError("btmc export: --state: %s" % exc) from None
+
+
+def _dot_text(tree, state, acc: bool) -> str:
+    from .. import analysis
+    from .dot import to_dot
+    from .witness import acc_condition_nodes, node_statuses, running_action
+    status, double, title = None, (), None
+    if state is not None:
+        status = node_statuses(tree, state)
+        k = running_action(status, tree)
+        double = acc_condition_nodes(tree, k) if k is not None else ()
+        true = [c for c in tree.model.conditions if state[c]]
+        title = "%s, state: %s" % (tree.model.name, ", ".join(true) or "all conditions false")
+    accs = None
+    if acc:
+        accs = {k: [tree.model.label(x) for x in analysis.acc(tree, k)] for k in tree.action_nodes}
+    return to_dot(tree, status=status, acc=accs, double=double, title=title)
+
+
+def _picture(tree, args, state) -> bytes:
+    from . import picture
+    if args.renderer == "dot":
+        if picture.dot_available():
+            try:
+                return picture.render_with_dot(_dot_text(tree, state, args.acc), args.to)
+            except picture.PictureError as exc:
+                raise UsageError("btmc export: %s" % exc) from None
+        print("btmc: warning: Graphviz 'dot' is not installed; using the built-in renderer",
+              file=sys.stderr)
+    try:
+        return picture.render(tree, args.to, state, args.acc)
+    except picture.PictureError as exc:
+        raise UsageError("btmc export: %s" % exc) from None
+
+
+def export_bytes(tree, args) -> bytes:
+    """The output of ``btmc export`` for parsed ``args`` (text formats in UTF-8,
+    whatever the locale)."""
+    out = _export(tree, args)
+    return out.encode("utf-8") if isinstance(out, str) else out
+
+
+def _export(tree, args) -> str | bytes:
+    fmt = args.to
+    if fmt == "btcpp":
+        from .btcpp import NamingError, to_btcpp
+        try:
+            return to_btcpp(tree, acc=args.acc)
+        except NamingError as exc:
+            raise UsageError("btmc export: %s" % exc) from None
+    if fmt == "py_trees":
+        from .pytrees import to_py_trees_source
+        return to_py_trees_source(tree)
+    state = _state(tree.model, args.state)
+    if fmt == "dot":
+        return _dot_text(tree, state, args.acc)
+    return _picture(tree, args, state)
+
+
+def cmd_export(args) -> int:
+    _check_options(args)
+    model, tree = load_tree(args)
+    out = export_bytes(tree, args)
+    if args.output in (None, "-"):
+        sys.stdout.flush()
+        sys.stdout.buffer.write(out)
+        sys.stdout.buffer.flush()
+    else:
+        write_output(args.output, out, mode="wb")
+    return EXIT_OK

@@ -1,0 +1,19 @@
+"""PDDL (STRIPS) action libraries as btmc models (docs/pddl.md).
+
+``load_pddl(domain, problem, mutex=None)`` parses a domain and a problem with
+the maintained ``pddl`` package (an optional extra: ``pip install 'btmc[pddl]'``),
+grounds every operator over the problem's objects and returns a
+:class:`btmc.model.Model`; :func:`to_yaml` writes that model as a model file
+that :func:`btmc.model.load` reads back to the same model.
+
+The ``pddl`` package is imported only when a PDDL file is actually read, so
+``import btmc.pddl`` works without it.
+"""
+
+from __future__ import annotations
+
+from .ground import (Grounding, MissingDependency, Options, PddlInfo, contradicts, ground,
+                     load_pddl, sanitize, to_yaml)
+
+__all__ = ["Grounding", "MissingDependency", "Options", "PddlInfo", "contradicts", "ground",
+           "load_pddl", "sanitize", "to_yaml"]

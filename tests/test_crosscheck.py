@@ -1,0 +1,56 @@
+"""Symbolic checks (Z3, btmc.checks) == explicit enumeration (btmc.explicit).
+
+On every shipped model and on random models: each check's status and its
+set of failing nodes (pairs for assumption-2), the dead nodes and the
+disturbance statuses.  ``BTMC_EXAMPLES`` sets the number of random models
+(default 300; the closing notes report runs with 10,000+).
+"""
+
+from __future__ import annotations
+
+import glob
+import os
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+
+from btmc import backchain, checks, explicit
+from btmc.errors import ResourceLimit
+from btmc.model import load
+
+from modelgen import models, to_yaml
+
+EXAMPLES = int(os.environ.get("BTMC_EXAMPLES", "300"))
+MODELS = sorted(glob.glob(os.path.join(os.path.dirname(__file__), "..", "models", "*.yaml")))
+REGRESSIONS = sorted(glob.glob(os.path.join(os.path.dirname(__file__), "regressions", "*.yaml")))
+
+
+def symbolic(tree) -> dict:
+    r = checks.Checker(tree).run()
+    out = {}
+    for cid, res in r["checks"].items():
+        failing = [f.node for f in res.failures] if cid != "assumption-2" else \
+            [[f.witness["option"], f.node] for f in res.failures]
+        out[cid] = {"status": res.status, "failing": sorted(x for x in failing if x is not None)}
+    return {"checks": out, "dead_nodes": sorted(r["dead_nodes"]),
+            "disturbances": {k: v["status"] for k, v in r["disturbances"].items()}}
+
+
+def assert_agree(tree):
+    sym, exp = symbolic(tree), explicit.run(tree)
+    assert sym == exp, "symbolic != explicit for\n" + to_yaml(tree.model)
+
+
+@pytest.mark.parametrize("path", MODELS + REGRESSIONS, ids=os.path.basename)
+def test_shipped_models_agree(path):
+    assert_agree(backchain.build(load(path)))
+
+
+@settings(max_examples=EXAMPLES, deadline=None, suppress_health_check=list(HealthCheck))
+@given(models())
+def test_random_models_agree(model):
+    try:
+        tree = backchain.build(model, max_nodes=400)
+    except ResourceLimit:
+        return
+    assert_agree(tree)
