@@ -244,7 +244,9 @@ def explicit(tree: Tree, roa_examples: int = 5) -> Convergence:
     good, height = g.good()
     init_states = np.nonzero(g.ao)[0]
     init = g.offset[init_states]
-    roa = np.nonzero(g.dom & good[np.where(g.dom, g.offset, 0)] & g.dom)[0]
+    good_state = np.zeros(g.dom.shape, dtype=bool)
+    good_state[g.dom] = good[g.offset[g.dom]]
+    roa = np.nonzero(good_state)[0]
     regions = {"D": int(g.dom.sum()), "S0": int(g.s0.sum()), "S0_AO": int(init_states.size),
                "roa": int(roa.size), "S0_AO_in_roa": bool(np.all(good[init]))}
     sem = Semantics(tree)
