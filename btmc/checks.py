@@ -28,12 +28,13 @@ from .encode import Encoding, View, mask_of
 from .errors import InternalError
 from .formula import Lit, to_text
 from .semantics import Semantics, bit_predicate, node_statuses
-from .tree import FAILURE, RUNNING, SUCCESS, Tree
+from .tree import CONDITION, FAILURE, RUNNING, SEQUENCE, SUCCESS, Tree
 
 HOLDS, FAILS, UNKNOWN = "holds", "fails", "unknown"
 PREMISES = ("goals", "objective-acc", "acc-invariance", "assumption-1", "assumption-2",
             "progress", "deadlock")
 MAX_EXPANDED_COMPLETIONS = 1 << 10     # beyond: a quantified deadlock query
+BATCH = 256                            # items per batched query (measured: larger batches solve slower)
 
 
 @dataclass
@@ -119,7 +120,7 @@ class Checker:
         self.nodes = tree.action_nodes
         self.acc = {k: acc(tree, k) for k in self.nodes}
         self.stats: Counter = Counter()
-        self.complete = z3.Bool("complete", self.enc.ctx)
+        self.complete = z3.Bool("#complete", self.enc.ctx)
         self._views: dict[tuple[int, bool], View] = {}
         self._ao = bit_predicate(self.model, ao_formula(tree))
         self._when = {e.id: bit_predicate(self.model, e.when) for e in self.model.disturbances}
@@ -151,17 +152,17 @@ class Checker:
         self.stats["unknown"] += 1
         return "unknown", None
 
-    def decide(self, build, validate):
+    def decide(self, build, validate, exact_only: bool = False):
         """Local query, then exact: ``(status, witness)``.  ``build(exact)``
-        returns the violation query's terms; ``validate(model)`` turns a
-        solver model into a witness when it replays explicitly, else None."""
-        for exact in (False, True):
+        returns the violation query's terms; ``validate(model, exact)`` turns
+        a solver model into a witness when it replays explicitly, else None."""
+        for exact in ((True,) if exact_only else (False, True)):
             result, model = self.solve(build(exact), kind="exact" if exact else "local")
             if result == "unsat":
                 return HOLDS, None
             if result == "unknown":
                 return UNKNOWN, None
-            witness = validate(model)
+            witness = validate(model, exact)
             if witness is not None:
                 return FAILS, witness
             if exact:
@@ -170,6 +171,83 @@ class Checker:
             self.stats["refined"] += 1
         raise AssertionError("unreachable")
 
+    def decide_batch(self, cid: str, items: list, build, validate) -> dict:
+        """:meth:`decide` for many items at once: one query asks whether the
+        local violation of *any* item is satisfiable (``g_i -> violation_i``,
+        ``g_1 or ... or g_n``).  Unsat proves every item; a model names one
+        item, whose witness is validated (or its exact query asked) before it
+        is excluded and the query asked again.  An unknown answer splits the
+        batch in halves, down to single items.  Returns item -> (status,
+        witness)."""
+        out: dict = {}
+        items = list(items)
+        work = [items[i:i + BATCH] for i in range(0, len(items), BATCH)][::-1]
+        total = len(items)
+        while work:
+            batch = work.pop()
+            if not batch:
+                continue
+            ms = self.budget.remaining_ms()
+            if ms == 0:
+                for item in batch:
+                    out[item] = (UNKNOWN, None)
+                continue
+            guards = {}
+            solver = self.solver_factory(self.enc.ctx)
+            if ms is not None:
+                solver.set("timeout", max(1, ms))
+            side: dict[int, z3.BoolRef] = {}
+            for n, item in enumerate(batch):
+                g = z3.Bool("#g%d" % n, self.enc.ctx)
+                terms, view = build(item, False)
+                guards["#g%d" % n] = item
+                solver.add(z3.Implies(g, _all(terms, self.enc)))
+                for i in view.abstracted:
+                    if i in self.enc.side:
+                        side[i] = self.enc.side[i]
+            for t in self.domain() + list(side.values()):
+                solver.add(t)
+            solver.add(_any([z3.Bool(name, self.enc.ctx) for name in guards], self.enc))
+            left = dict(guards)
+            while left:
+                self.stats["queries"] += 1
+                self.stats["batch"] += 1
+                r = solver.check()
+                if r == z3.unsat:
+                    self.stats["unsat"] += 1
+                    self.stats["proved"] += len(left)
+                    for item in left.values():
+                        out[item] = (HOLDS, None)
+                    break
+                if r != z3.sat:
+                    self.stats["unknown"] += 1
+                    rest = list(left.values())
+                    if len(rest) == 1:
+                        out[rest[0]] = (UNKNOWN, None)
+                    else:
+                        work += [rest[:len(rest) // 2], rest[len(rest) // 2:]]
+                    break
+                self.stats["sat"] += 1
+                m = solver.model()
+                true = model_true(m)
+                name = next(n for n in left if n in true)
+                item = left.pop(name)
+                witness = validate(item, m, False)
+                if witness is None:
+                    self.stats["refined"] += 1
+                    out[item] = self.decide(lambda exact, item=item: build(item, True)[0],
+                                            lambda mm, exact, item=item: validate(item, mm, True),
+                                            exact_only=True)
+                else:
+                    out[item] = (FAILS, witness)
+                solver.add(z3.Not(z3.Bool(name, self.enc.ctx)))
+                if not left:
+                    break
+                solver.add(_any([z3.Bool(n, self.enc.ctx) for n in left], self.enc))
+                self.progress(cid, len(out), total)
+            self.progress(cid, len(out), total)
+        return out
+
     def view(self, k: int, exact: bool) -> View:
         a = self.tree.act[k]
         key = (a, exact)
@@ -177,19 +255,30 @@ class Checker:
             self._views[key] = View(self.enc, mask_of(self.model, self.model.actions[a].writes), exact)
         return self._views[key]
 
-    def states(self, m, written: int) -> tuple[int, int]:
-        """``(s, s')`` as bit masks from a solver model."""
+    def states(self, m, written: int, view: View | None = None) -> tuple[int, int]:
+        """``(s, s')`` as bit masks from a solver model (unassigned = false;
+        abstracted independent subtrees take their realisable witness)."""
+        true = model_true(m)
+        index = self.model.index
         s = t = 0
-        for i, (x, y) in enumerate(zip(self.enc.x, self.enc.y)):
-            if z3.is_true(m.eval(x, model_completion=True)):
-                s |= 1 << i
-            src = y if written >> i & 1 else x
-            if z3.is_true(m.eval(src, model_completion=True)):
-                t |= 1 << i
+        for name in true:
+            if name.endswith("'"):
+                i = index.get(name[:-1])
+                if i is not None and written >> i & 1:
+                    t |= 1 << i
+            else:
+                i = index.get(name)
+                if i is not None:
+                    s |= 1 << i
+        t |= s & ~written
+        if view is not None and not view.exact:
+            s2 = view.concretize(true, s)
+            t = (t & written) | (s2 & ~written)
+            s = s2
         return s, t
 
     def step_of(self, m) -> str:
-        return "complete" if z3.is_true(m.eval(self.complete, model_completion=True)) else "continue"
+        return "complete" if "#complete" in model_true(m) else "continue"
 
     # -- building blocks of the queries ---------------------------------------
     def domain(self) -> list:
@@ -237,23 +326,54 @@ class Checker:
 
     # -- reachable / dead nodes (spec section 5) ------------------------------
     def check_reachable(self) -> list[int]:
-        """Reachable: ``D and sel_k`` satisfiable.  Returns the dead nodes."""
+        """Reachable: ``D and sel_k`` satisfiable.  Returns the dead nodes.
+
+        A witness is first built from the subtrees' realisable assignments
+        (every left sibling on the path set to return what lets the tick go
+        on) and checked on the explicit semantics; only the nodes where that
+        fails ask the solver."""
         dead = []
         for n, k in enumerate(self.nodes):
+            if self._constructed_witness(k):
+                self.reachable[k] = HOLDS
+                self.stats["constructed"] += 1
+                continue
+
             def build(exact, k=k):
                 v = self.view(k, exact)
                 return self.domain() + [v.reach(k, False)] + v.side
 
-            def validate(m, k=k):
-                s, _ = self.states(m, 0)
-                return {"state": self.describe_state(s)} if self.sem.in_domain(s) and \
-                    self.sem.select(s) == (RUNNING, k) else None
+            def validate(m, exact, k=k):
+                s, _ = self.states(m, 0, self.view(k, exact))
+                return {} if self.sem.in_domain(s) and self.sem.select(s) == (RUNNING, k) else None
             status, _ = self.decide(build, validate)
             self.reachable[k] = {HOLDS: FAILS, FAILS: HOLDS, UNKNOWN: UNKNOWN}[status]
             if status == HOLDS:
                 dead.append(k)
             self.progress("reachable", n + 1, len(self.nodes))
         return dead
+
+    def _constructed_witness(self, k: int) -> bool:
+        tree, enc = self.tree, self.enc
+        path = tree.path(k)
+        s = 0
+        for p, child in zip(path, path[1:]):
+            want_success = tree.kind[p] == SEQUENCE
+            for c in tree.children(p):
+                if c >= child:
+                    break
+                combos = enc.realizable(c) if tree.kind[c] != CONDITION else None
+                if combos is None:
+                    lit = tree.literal(c)
+                    if lit.positive == want_success:
+                        s |= 1 << tree.cond[c]
+                    continue
+                bits = next((b for (sv, fv, av), b in sorted(combos.items(), reverse=True)
+                             if (sv if want_success else fv)), None)
+                if bits is None:
+                    return False
+                s |= bits
+        return self.sem.in_domain(s) and self.sem.select(s) == (RUNNING, k)
 
     def live(self) -> list[int]:
         """Action nodes the per-node checks apply to (reachable, or not known dead)."""
@@ -308,6 +428,13 @@ class Checker:
         live = self.live()
         for n, k in enumerate(live):
             a = self.tree.action(k)
+            want = {}
+            for l in a.post + tuple(self.acc[k]):
+                want.setdefault(l.cond, l.positive)
+            s = self.sem.state([c for c, v in want.items() if v])
+            if len(want) == len({l for l in a.post + tuple(self.acc[k])}) and self.sem.in_domain(s):
+                self.stats["constructed"] += 1          # a state with post and ACC true: satisfiable
+                continue
             track = [("post:" + str(l), self.enc.lit(l)) for l in a.post]
             track += [("acc:" + str(l), self.enc.lit(l)) for l in self.acc[k] if l not in a.post]
             track += self._tracked_constraints()
@@ -335,28 +462,28 @@ class Checker:
         explicit semantics) whether (s, s') really is a violation, returning
         extra witness fields or None."""
         res = CheckResult(cid)
-        live = self.live()
-        for n, k in enumerate(live):
-            written = self.view(k, False).written
 
-            def build(exact, k=k):
-                v = self.view(k, exact)
-                return self.premise(k, v) + violation(k, v)
+        def build(k, exact):
+            v = self.view(k, exact)
+            return [v.reach(k, False)] + self.transition(k, v) + violation(k, v) + \
+                (self.domain() + v.side if exact else []), v
 
-            def check_model(m, k=k):
-                s, t = self.states(m, written)
-                step = self.step_of(m)
-                if not (self.sem.in_domain(s) and self.sem.select(s) == (RUNNING, k)
-                        and self.sem.step_ok(s, k, step, t)):
-                    return None
-                extra = validate(k, s, t, step)
-                return None if extra is None else self.witness(k, s, t, step, **extra)
-            status, w = self.decide(build, check_model)
+        def check_model(k, m, exact):
+            v = self.view(k, exact)
+            s, t = self.states(m, v.written, v)
+            step = self.step_of(m)
+            if not (self.sem.in_domain(s) and self.sem.select(s) == (RUNNING, k)
+                    and self.sem.step_ok(s, k, step, t)):
+                return None
+            extra = validate(k, s, t, step)
+            return None if extra is None else self.witness(k, s, t, step, **extra)
+        decided = self.decide_batch(cid, self.live(), build, check_model)
+        for k in self.live():
+            status, w = decided[k]
             if status == UNKNOWN:
                 res.undecided.append(k)
             elif status == FAILS:
                 res.failures.append(Failure(k, self.tree.action(k).id, w, message(k, w)))
-            self.progress(cid, n + 1, len(live))
         return res.finish()
 
     def check_acc_invariance(self) -> CheckResult:
@@ -436,29 +563,29 @@ class Checker:
     def check_deadlock(self) -> CheckResult:
         """Every state in ``D`` that selects ``k`` has a completion successor."""
         res = CheckResult("deadlock")
-        live = self.live()
-        for n, k in enumerate(live):
+
+        def build(k, exact):
             a = self.tree.action(k)
             forced = {self.model.index[l.cond]: l.positive for l in a.forced}
             free = [self.model.index[c] for c in a.changes if self.model.index[c] not in forced]
+            v = self.view(k, exact)
+            return [v.reach(k, False), self._no_completion(forced, free)] + \
+                (self.domain() + v.side if exact else []), v
 
-            def build(exact, k=k, forced=forced, free=free):
-                v = self.view(k, exact)
-                return self.domain() + [v.reach(k, False)] + v.side + [self._no_completion(forced, free)]
-
-            def validate(m, k=k):
-                s, _ = self.states(m, 0)
-                if not (self.sem.in_domain(s) and self.sem.select(s) == (RUNNING, k)):
-                    return None
-                if self.sem.complete_successors(s, k):
-                    return None
-                return self._deadlock_witness(k, s)
-            status, w = self.decide(build, validate)
+        def validate(k, m, exact):
+            s, _ = self.states(m, 0, self.view(k, exact))
+            if not (self.sem.in_domain(s) and self.sem.select(s) == (RUNNING, k)):
+                return None
+            if self.sem.complete_successors(s, k):
+                return None
+            return self._deadlock_witness(k, s)
+        decided = self.decide_batch("deadlock", self.live(), build, validate)
+        for k in self.live():
+            status, w = decided[k]
             if status == UNKNOWN:
                 res.undecided.append(k)
             elif status == FAILS:
-                res.failures.append(Failure(k, a.id, w, self._deadlock_message(k, w)))
-            self.progress("deadlock", n + 1, len(live))
+                res.failures.append(Failure(k, self.tree.action(k).id, w, self._deadlock_message(k, w)))
         return res.finish()
 
     def _no_completion(self, forced: dict[int, bool], free: list[int]):
@@ -522,30 +649,48 @@ class Checker:
         options = [c for p in tree.nodes_of_kind(FALLBACK) for c in tree.children(p)
                    if tree.kind[c] != CONDITION]
         live = self.live()
-        pairs = [(P, k) for P in options for k in live
-                 if k > P + tree.size[P] - 1
-                 and self.enc.reads[P] & self.view(k, False).written]
+        readers: dict[int, list[int]] = {}          # condition -> options whose subtree reads it
+        for P in options:
+            r = self.enc.reads[P]
+            while r:
+                low = r & -r
+                readers.setdefault(low.bit_length() - 1, []).append(P)
+                r ^= low
+        pairs = []
+        for k in live:
+            w = mask_of(self.model, tree.action(k).writes)
+            cands = set()
+            while w:
+                low = w & -w
+                cands.update(readers.get(low.bit_length() - 1, ()))
+                w ^= low
+            pairs += [(P, k) for P in sorted(cands) if k > P + tree.size[P] - 1]
+        pairs.sort()
         res.note = "%d option/action pairs, %d need a query" % (len(options) * len(live), len(pairs))
-        for n, (P, k) in enumerate(pairs):
-            written = self.view(k, False).written
 
-            def build(exact, P=P, k=k):
-                v = self.view(k, exact)
-                return self.premise(k, v) + [v.reach(P, False), v.failure(P, False),
-                                             v.reach(P, True), v.running(P, True)]
+        def build(pair, exact):
+            P, k = pair
+            v = self.view(k, exact)
+            return [v.reach(k, False)] + self.transition(k, v) + [
+                v.reach(P, False), v.failure(P, False), v.reach(P, True), v.running(P, True)] + \
+                (self.domain() + v.side if exact else []), v
 
-            def validate(m, P=P, k=k):
-                s, t = self.states(m, written)
-                step = self.step_of(m)
-                if not (self.sem.in_domain(s) and self.sem.select(s) == (RUNNING, k)
-                        and self.sem.step_ok(s, k, step, t)):
-                    return None
-                st_s, reach_s = node_statuses(tree, _bits(s, self.sem.n))
-                st_t, reach_t = node_statuses(tree, _bits(t, self.sem.n))
-                if reach_s[P] and st_s[P] == FAILURE and reach_t[P] and st_t[P] == RUNNING:
-                    return self.witness(k, s, t, step, option=P, option_label=tree.label(P))
+        def validate(pair, m, exact):
+            P, k = pair
+            v = self.view(k, exact)
+            s, t = self.states(m, v.written, v)
+            step = self.step_of(m)
+            if not (self.sem.in_domain(s) and self.sem.select(s) == (RUNNING, k)
+                    and self.sem.step_ok(s, k, step, t)):
                 return None
-            status, w = self.decide(build, validate)
+            st_s, reach_s = node_statuses(tree, _bits(s, self.sem.n))
+            st_t, reach_t = node_statuses(tree, _bits(t, self.sem.n))
+            if reach_s[P] and st_s[P] == FAILURE and reach_t[P] and st_t[P] == RUNNING:
+                return self.witness(k, s, t, step, option=P, option_label=tree.label(P))
+            return None
+        decided = self.decide_batch("assumption-2", pairs, build, validate)
+        for P, k in pairs:
+            status, w = decided[(P, k)]
             if status == UNKNOWN:
                 res.undecided.append([P, k])
             elif status == FAILS:
@@ -555,7 +700,6 @@ class Checker:
                     "actions elsewhere)." % (P, self._option_text(P),
                                               "running" if w["step"] == "continue" else "completing",
                                               tree.describe(k) + " re-enables", self._change_text(w)))))
-            self.progress("assumption-2", n + 1, len(pairs))
         return res.finish()
 
     def _option_text(self, P: int) -> str:
@@ -615,26 +759,24 @@ class Checker:
 # helpers
 # ---------------------------------------------------------------------------
 
+_DEFINE = __import__("re").compile(r"\(define-fun \|?([^\s|]+)\|? \(\) Bool\s+true\)")
+
+
+def model_true(m) -> set[str]:
+    """Names of the Booleans a model makes true, in one call (parsing the
+    model's text is much faster than evaluating variable by variable)."""
+    cached = getattr(m, "_btmc_true", None)
+    if cached is None:
+        cached = set(_DEFINE.findall(m.sexpr()))
+        m._btmc_true = cached
+    return cached
+
+
 def _bits(s: int, n: int) -> list[int]:
     return [s >> i & 1 for i in range(n)]
 
 
-def _all(parts, enc):
-    parts = [p for p in parts if not z3.is_true(p)]
-    if any(z3.is_false(p) for p in parts):
-        return enc.false
-    return enc.true if not parts else parts[0] if len(parts) == 1 else z3.And(parts)
-
-
-def _any(parts, enc):
-    parts = [p for p in parts if not z3.is_false(p)]
-    if any(z3.is_true(p) for p in parts):
-        return enc.true
-    return enc.false if not parts else parts[0] if len(parts) == 1 else z3.Or(parts)
-
-
-def _neg(term, enc):
-    return enc.false if z3.is_true(term) else enc.true if z3.is_false(term) else z3.Not(term)
+from .encode import _and as _all, _not as _neg, _or as _any  # noqa: E402  (constant folding)
 
 
 def _lit(text: str) -> Lit:

@@ -117,6 +117,8 @@ def register_check(sub) -> None:
                    help="run an engine even when Theorem 1 already decides convergence")
     p.add_argument("--regions", choices=("auto", "always", "never"), default="auto",
                    help="compute the region of attraction (auto: when the model has at most 16 conditions)")
+    p.add_argument("--engine-budget", type=_positive_float, default=300.0, metavar="S",
+                   help="seconds the symbolic engine may take before convergence is unknown (default 300)")
     p.add_argument("--trace-out", metavar="DIR", help="write every counterexample as a JSON trace into DIR")
     p.add_argument("--fail-on-disturbance", action="store_true",
                    help="exit 1 when a disturbance is not rejected")
@@ -150,7 +152,8 @@ def cmd_check(args) -> int:
     model, tree = load_tree(args)
     progress = Progress(enabled=False if args.no_progress else None)
     opts = V.Options(timeout=args.timeout, time_budget=args.time_budget, engine=args.engine,
-                     confirm=args.confirm, regions=args.regions, progress=progress)
+                     confirm=args.confirm, regions=args.regions, progress=progress,
+                     engine_budget=args.engine_budget)
     try:
         report = V.run(tree, opts)
     finally:

@@ -29,6 +29,8 @@ either
 
 from __future__ import annotations
 
+import itertools
+
 import z3
 
 from .formula import And, Const, Iff, Implies, Lit, Not, Or, Var, fold
@@ -49,8 +51,8 @@ class Encoding:
         names = list(model.conditions)
         self.x = [z3.Bool(c, self.ctx) for c in names]
         self.y = [z3.Bool(c + "'", self.ctx) for c in names]
-        self.nx = [z3.Not(v) for v in self.x]
-        self.ny = [z3.Not(v) for v in self.y]
+        self.nx = [mk_not(v, self.ctx) for v in self.x]
+        self.ny = [mk_not(v, self.ctx) for v in self.y]
         self.true = z3.BoolVal(True, self.ctx)
         self.false = z3.BoolVal(False, self.ctx)
         self.reads = self._reads()
@@ -61,6 +63,9 @@ class Encoding:
         self._reach: dict[int, z3.BoolRef] = {0: self.true}
         self._ao: dict[int, z3.BoolRef] = {}
         self._free: dict[tuple, z3.BoolRef] = {}
+        self._realizable: dict[int, dict] = {}
+        self._abstraction: dict[int, tuple] = {}
+        self.side: dict[int, z3.BoolRef] = {}
 
     # -- conditions and formulas ------------------------------------------
     def _vars_mask(self, f) -> int:
@@ -142,8 +147,8 @@ class Encoding:
         t = self.tree
         k = t.kind[i]
         if k == CONDITION:
-            v = self.var(t.cond[i], written, bool(t.positive[i]))
-            return v, z3.Not(v)
+            c, pos = t.cond[i], bool(t.positive[i])
+            return self.var(c, written, pos), self.var(c, written, not pos)
         if k == ACTION:
             return self.false, self.false
         kids = [child_status(c) for c in t.children(i)]
@@ -183,9 +188,106 @@ class Encoding:
         kids = [child_ao(c) for c in t.children(i) if t.kind[c] != ACTION]
         return _and(kids, self) if k == SEQUENCE else _or(kids, self)
 
+    def realizable(self, i: int) -> dict[tuple[bool, bool, bool], int]:
+        """The (Success, Failure, AO) combinations node ``i``'s subtree can
+        take, each with a witness assignment of the conditions it reads (a
+        bit mask of the true ones).  Constraints that read only conditions
+        of the subtree are respected; memoised per node."""
+        if i in self._realizable:
+            return self._realizable[i]
+        out = self._compose(i)
+        if out is not None:
+            self._realizable[i] = out
+            return out
+        succ, fail = self.status(i)
+        ao = self.ao(i)
+        inner = [t for j, t in enumerate(self.domain_terms) if self.constraint_masks[j] & ~self.reads[i] == 0
+                 and self.constraint_masks[j]]
+        solver = z3.SolverFor("QF_FD", ctx=self.ctx)
+        solver.add(inner)
+        out = {}
+        read = [b for b in range(len(self.x)) if self.reads[i] >> b & 1]
+        for combo in itertools.product((False, True), repeat=3):
+            if combo[0] and combo[1]:
+                continue
+            lits = [t if v else z3.Not(t) for t, v in zip((succ, fail, ao), combo)]
+            if solver.check(lits) == z3.sat:
+                m = solver.model()
+                out[combo] = sum(1 << b for b in read if z3.is_true(m.eval(self.x[b], model_completion=True)))
+        self._realizable[i] = out
+        return out
+
+    def _compose(self, i: int):
+        """:meth:`realizable` from the children's, without a solver, when the
+        children read disjoint conditions and no constraint reads any of
+        them (then every combination of the children's combinations exists).
+        None when that does not hold."""
+        t = self.tree
+        k = t.kind[i]
+        if k == CONDITION:
+            b = 1 << t.cond[i]
+            pos = bool(t.positive[i])
+            return {(True, False, True): b if pos else 0, (False, True, False): 0 if pos else b}
+        if any(m & self.reads[i] for m in self.constraint_masks):
+            return None
+        kids = t.children(i)
+        seen = 0
+        for c in kids:
+            if self.reads[c] & seen:
+                return None
+            seen |= self.reads[c]
+        go_on = 0 if k == SEQUENCE else 1                 # Success continues a Sequence, Failure a Fallback
+        # DP over the children: (decided status or None, AO so far) -> witness bits
+        states = {(None, k == SEQUENCE): 0}
+        for c in kids:
+            if t.kind[c] == ACTION:
+                child = {("R", None): 0}
+            else:
+                sub = self.realizable(c)
+                child = {(("S" if sv else "F" if fv else "R"), av): bits for (sv, fv, av), bits in sub.items()}
+            nxt = {}
+            for (decided, acc), bits in states.items():
+                for (st, av), cbits in child.items():
+                    d = decided
+                    if d is None and st != ("S", "F")[go_on]:
+                        d = st
+                    a = acc if av is None else (acc and av if k == SEQUENCE else acc or av)
+                    nxt.setdefault((d, a), bits | cbits)
+            states = nxt
+        out = {}
+        for (decided, acc), bits in states.items():
+            st = decided or ("S", "F")[go_on]
+            out.setdefault((st == "S", st == "F", bool(acc)), bits)
+        return out
+
+    def abstraction(self, i: int) -> tuple[z3.BoolRef, z3.BoolRef, z3.BoolRef]:
+        """Sound abstraction of node ``i`` for local views: (Success, Failure,
+        AO) as fresh Booleans, except what the structure fixes (a PPA
+        succeeds iff its condition holds, an option never succeeds), limited
+        to the combinations the subtree can realise; that limit is
+        ``self.side[i]``.  Memoised: every view shares it."""
+        if i in self._abstraction:
+            return self._abstraction[i]
+        t = self.tree
+        k = t.kind[i]
+        last = i + t.size[i] - 1
+        if k == FALLBACK and t.literal(i) is not None:
+            s = self.var(t.cond[i], 0, bool(t.positive[i]))
+            f = _and([self.var(t.cond[i], 0, not t.positive[i]), self.free("F", i)], self)
+        elif k == SEQUENCE and t.kind[last] == ACTION and t.parent[last] == i:
+            s, f = self.false, self.free("F", i)
+        else:
+            s, f = self.free("S", i), self.free("F", i)
+        a = self.free("A", i)
+        combos = self.realizable(i)
+        self.side[i] = _or([_and([x if v else _not(x, self) for x, v in zip((s, f, a), combo)], self)
+                            for combo in combos], self)
+        self._abstraction[i] = (s, f, a)
+        return s, f, a
+
     def free(self, *key) -> z3.BoolRef:
         if key not in self._free:
-            self._free[key] = z3.Bool("_%s%d" % key, self.ctx)
+            self._free[key] = z3.Bool("#%s%d" % key, self.ctx)
         return self._free[key]
 
 
@@ -196,18 +298,41 @@ def _or_all(values) -> int:
     return out
 
 
+from z3.z3 import _to_ast_array as _ast_array  # noqa: E402  (the array marshalling z3.And uses)
+
+
+def mk_and(parts, ctx) -> z3.BoolRef:
+    """``z3.And`` without the Python-side sort checks (all parts are Bool
+    terms of ``ctx``): building terms, not solving, dominates large trees."""
+    arr, n = _ast_array(parts)
+    return z3.BoolRef(z3.Z3_mk_and(ctx.ref(), n, arr), ctx)
+
+
+def mk_or(parts, ctx) -> z3.BoolRef:
+    arr, n = _ast_array(parts)
+    return z3.BoolRef(z3.Z3_mk_or(ctx.ref(), n, arr), ctx)
+
+
+def mk_not(term, ctx) -> z3.BoolRef:
+    return z3.BoolRef(z3.Z3_mk_not(ctx.ref(), term.as_ast()), ctx)
+
+
 def _and(parts, enc):
-    parts = [p for p in parts if not z3.is_true(p)]
-    if any(z3.is_false(p) for p in parts):
-        return enc.false
-    return enc.true if not parts else parts[0] if len(parts) == 1 else z3.And(parts)
+    """Conjunction folding the encoding's own constants (identity tests: the
+    constants are the objects ``enc.true`` / ``enc.false``)."""
+    t, f = enc.true, enc.false
+    parts = [p for p in parts if p is not t]
+    if any(p is f for p in parts):
+        return f
+    return t if not parts else parts[0] if len(parts) == 1 else mk_and(parts, enc.ctx)
 
 
 def _or(parts, enc):
-    parts = [p for p in parts if not z3.is_false(p)]
-    if any(z3.is_true(p) for p in parts):
-        return enc.true
-    return enc.false if not parts else parts[0] if len(parts) == 1 else z3.Or(parts)
+    t, f = enc.true, enc.false
+    parts = [p for p in parts if p is not f]
+    if any(p is t for p in parts):
+        return t
+    return f if not parts else parts[0] if len(parts) == 1 else mk_or(parts, enc.ctx)
 
 
 class View:
@@ -222,10 +347,18 @@ class View:
         self._st: dict[tuple[int, bool], tuple] = {}
         self._ao: dict[tuple[int, bool], z3.BoolRef] = {}
         self._reach: dict[tuple[int, bool], z3.BoolRef] = {}
-        self.side: list[z3.BoolRef] = []       # facts about the abstraction's fresh Booleans
+        self.abstracted: set[int] = set()       # untouched nodes replaced by their abstraction
+        self.leaf_vars = 0                      # conditions read directly by the rebuilt part
+        self._independent = None
 
     def touched(self, i: int) -> bool:
         return bool(self.enc.reads[i] & self.written)
+
+    @property
+    def side(self) -> list[z3.BoolRef]:
+        """The realisability facts of the abstracted nodes (true facts: every
+        state satisfies them, so adding them keeps the query sound)."""
+        return [self.enc.side[i] for i in self.abstracted if i in self.enc.side]
 
     # -- statuses -----------------------------------------------------------
     def status(self, i: int, primed: bool) -> tuple[z3.BoolRef, z3.BoolRef]:
@@ -252,24 +385,60 @@ class View:
             todo.extend(c for c in t.children(j) if self.touched(c) and (c, primed) not in self._st)
         for j in reversed(order):
             if (j, primed) not in self._st:
+                if t.kind[j] == CONDITION:
+                    self.leaf_vars |= 1 << t.cond[j]
                 self._st[(j, primed)] = enc.combine(j, lambda c: self.status(c, primed), written)
         return self._st[(i, primed)]
 
     def _abstract(self, i: int):
-        """Sound abstraction of an untouched node (local views)."""
-        t, enc = self.tree, self.enc
-        k = t.kind[i]
-        if k in (CONDITION, ACTION):
-            return enc.combine(i, None)
-        if k == FALLBACK and t.literal(i) is not None:       # a PPA: Success iff its condition
-            c = enc.var(t.cond[i], 0, bool(t.positive[i]))
-            return c, z3.And(z3.Not(c), enc.free("F", i))
-        last = i + t.size[i] - 1
-        if k == SEQUENCE and t.kind[last] == ACTION and t.parent[last] == i:
-            return enc.false, enc.free("F", i)                # an option: never Success
-        s, f = enc.free("S", i), enc.free("F", i)
-        self.side.append(z3.Not(z3.And(s, f)))
-        return s, f
+        t = self.tree
+        if t.kind[i] == CONDITION:
+            self.leaf_vars |= 1 << t.cond[i]
+            return self.enc.combine(i, None)
+        if t.kind[i] == ACTION:
+            return self.enc.combine(i, None)
+        self.abstracted.add(i)
+        return self.enc.abstraction(i)[:2]
+
+    def independent(self) -> list[int]:
+        """Abstracted nodes whose conditions the rest of the query does not
+        read (besides a PPA's own condition): a witness can take their
+        :meth:`Encoding.realizable` assignment."""
+        stamp = (len(self.abstracted), self.leaf_vars)
+        if self._independent is not None and self._independent[0] == stamp:
+            return self._independent[1]
+        enc, t = self.enc, self.tree
+        others = self.written | self.leaf_vars | _or_all(enc.constraint_masks)
+        total, shared = 0, 0
+        for i in self.abstracted:
+            shared |= total & enc.reads[i]
+            total |= enc.reads[i]
+        out = []
+        for i in self.abstracted:
+            own = enc.reads[i]
+            iface = (1 << t.cond[i]) if t.kind[i] == FALLBACK and t.cond[i] >= 0 else 0
+            if (own & ~iface) & others == 0 and own & shared == 0:
+                out.append(i)
+        self._independent = (stamp, out)
+        return out
+
+    def concretize(self, true: set[str], s: int) -> int:
+        """``s`` with every independent abstracted subtree set to the witness
+        of the combination the solver chose for it (``true``: the names the
+        model makes true)."""
+        enc, t = self.enc, self.tree
+        for i in self.independent():
+            if t.kind[i] == FALLBACK and t.cond[i] >= 0:
+                sv = bool(s >> t.cond[i] & 1) == bool(t.positive[i])
+                combo = (sv, not sv and "#F%d" % i in true, "#A%d" % i in true)
+            elif enc.abstraction(i)[0] is enc.false:
+                combo = (False, "#F%d" % i in true, "#A%d" % i in true)
+            else:
+                combo = ("#S%d" % i in true, "#F%d" % i in true, "#A%d" % i in true)
+            bits = enc.realizable(i).get(combo)
+            if bits is not None:
+                s = (s & ~enc.reads[i]) | bits
+        return s
 
     def success(self, i: int, primed: bool) -> z3.BoolRef:
         return self.status(i, primed)[0]
@@ -304,8 +473,11 @@ class View:
         if not self.touched(i) or (self.exact and not primed):
             if self.exact or t.kind[i] == CONDITION:
                 term = enc.ao(i)
+                if t.kind[i] == CONDITION:
+                    self.leaf_vars |= 1 << t.cond[i]
             else:
-                term = enc.free("A", i)
+                self.abstracted.add(i)
+                term = enc.abstraction(i)[2]
         else:
             written = self.written if primed else 0
             order, todo = [], [i]
@@ -316,6 +488,8 @@ class View:
                             and (c, primed) not in self._ao)
             for j in reversed(order):
                 if (j, primed) not in self._ao:
+                    if t.kind[j] == CONDITION:
+                        self.leaf_vars |= 1 << t.cond[j]
                     self._ao[(j, primed)] = enc.combine_ao(j, lambda c: self.ao(c, primed), written)
             term = self._ao[(i, primed)]
         self._ao[key] = term
@@ -323,8 +497,8 @@ class View:
 
 
 def _not(term, enc):
-    if z3.is_true(term):
+    if term is enc.true:
         return enc.false
-    if z3.is_false(term):
+    if term is enc.false:
         return enc.true
-    return z3.Not(term)
+    return mk_not(term, enc.ctx)

@@ -130,6 +130,7 @@ class Model:
 # ---------------------------------------------------------------------------
 
 _KEY_LIMIT = 80
+_ID_MAPS = ("conditions", "actions", "disturbances")    # mappings whose keys are ids
 _LINE_BREAKS = re.compile("[\r\n\x0b\x0c\x1c\x1d\x1e\x85\u2028\u2029]")
 
 
@@ -197,8 +198,8 @@ class _Reader:
                 continue
             k = self.text(knode, key, "a plain name")
             if k in seen:
-                self.fail(knode, _join(key, k), "duplicate key %s (first at line %d): each key "
-                          "appears once; rename or remove one" % (_short(k), seen[k]))
+                self.fail(knode, _join(key, k), "duplicate %s %s (first defined at line %d): rename "
+                          "or remove one" % ("id" if key in _ID_MAPS else "key", _short(k), seen[k]))
             seen[k] = knode.start_mark.line + 1
             out.append((k, knode, vnode))
         for items in merged:                       # earlier merge sources win, explicit keys first
@@ -276,23 +277,26 @@ class _Reader:
         except FormulaError as exc:
             self.fail(node, key, "malformed formula %s: %s" % (_short(raw), exc.message))
 
-    def integer(self, node, key: str) -> int:
-        """A decimal integer (``1_000`` allowed); hex, octal, sexagesimal
-        (``1:30``), floats, booleans and quoted numbers are refused."""
+    def integer(self, node, key: str, maximum: int | None = None, unit: str = "") -> int:
+        """A positive decimal integer (``1_000`` allowed), at most ``maximum``;
+        hex, octal, sexagesimal (``1:30``), floats, booleans and quoted numbers
+        are refused rather than silently converted."""
+        bound = "a positive integer" if maximum is None else \
+            "a positive integer of at most %d%s" % (maximum, " " + unit if unit else "")
+        what = "a positive integer"
         if isinstance(node, yaml.ScalarNode) and node.tag == _INT:
             digits = node.value.strip().replace("_", "")
-            if re.fullmatch(r"[-+]?[0-9]{1,30}", digits):
-                return int(digits)
             if re.fullmatch(r"[-+]?[0-9]+", digits):
-                self.fail(node, key, "must be a positive integer, got %s (more than 30 digits)"
-                          % _short(node.value, 30))
-            self.fail(node, key, "must be a positive integer written in decimal, got %s"
-                      % _short(node.value, 30))
+                value = int(digits) if len(digits) <= 30 else None     # no 5000-digit ints
+                if value is not None and value >= 1 and (maximum is None or value <= maximum):
+                    return value
+                self.fail(node, key, "must be %s, got %s" % (bound, _short(node.value, 40)))
+            self.fail(node, key, "must be %s written in decimal, got %s" % (what, _short(node.value, 40)))
         shown = self.kind(node)
         if isinstance(node, yaml.ScalarNode) and node.tag == _STR and re.fullmatch(
                 r"\s*[-+]?[0-9_]+\s*", node.value):
             shown += " (a string: remove the quotes)"
-        self.fail(node, key, "must be a positive integer, got %s" % shown)
+        self.fail(node, key, "must be %s, got %s" % (what, shown))
 
 
 def _kind(node) -> str:
@@ -344,10 +348,13 @@ def _read(path: str) -> tuple[bytes, str]:
 
 
 def _yaml_error(path: str, data: bytes, text: str, exc: yaml.YAMLError) -> InputError:
-    last_line = max(1, text.count("\n") + (0 if text.endswith("\n") else 1))
+    last_line = text.count("\n") + 1      # the empty line after a final newline counts (editors show it)
     if isinstance(exc, yaml.reader.ReaderError):        # a character YAML does not allow
-        position = getattr(exc, "position", 0) or 0     # a byte offset in the UTF-8 text
-        line = data.count(b"\n", 0, position) + 1
+        position = getattr(exc, "position", 0) or 0
+        if _Loader is yaml.SafeLoader:                   # pure Python: a character offset
+            line = text.count("\n", 0, position) + 1
+        else:                                            # libyaml: a byte offset in the UTF-8 text
+            line = data.count(b"\n", 0, position) + 1
         ch = exc.character
         code = ord(ch) if isinstance(ch, str) else int(ch or 0)
         return _error(path, min(line, last_line), "<file>",
@@ -364,7 +371,7 @@ def _yaml_error(path: str, data: bytes, text: str, exc: yaml.YAMLError) -> Input
                                 if cmark is not None and cmark.line + 1 != line else "")
     lines = text.splitlines()
     source = lines[line - 1] if 0 < line <= len(lines) else ""
-    if "tag" in message or "anchor" in message or re.search(r"(^|[\s\[{,:])!", source):
+    if "tag" in message or "anchor" in message or re.search(r"(^|:\s|-\s|[\[{,])\s*!", source):
         message += "; note: YAML reads an unquoted ! as a tag, so quote negated literals " \
                    "and formulas that start with !: '!id'"
     elif "\t" in source[:len(source) - len(source.lstrip())]:
@@ -391,15 +398,17 @@ def _compose(path: str):
     recursive and undefined aliases and a second document, and never recurses
     (libyaml itself refuses nesting deeper than 1000)."""
     data, text = _read(path)
-    loader = _Loader(text)
+    loader = None
     try:
+        loader = _Loader(text)                           # the pure-Python reader checks here
         root = _compose_events(path, loader)
     except yaml.YAMLError as exc:
         raise _yaml_error(path, data, text, exc) from None
     except RecursionError:                               # the pure-Python parser, no libyaml
         raise _error(path, 1, "<file>", "not valid YAML: nested too deeply") from None
     finally:
-        loader.dispose()
+        if loader is not None:
+            loader.dispose()
     if root is None:
         raise _error(path, 1, "<file>", "empty file: a model needs at least the keys btmc, name, "
                      "conditions, goals and actions (docs/model-format.md)")
@@ -475,6 +484,8 @@ def _compose_events(path: str, loader):
                 fail(ev.start_mark, "recursive YAML alias *%s: a value cannot contain itself"
                      % name[:40])
             node, size = anchors[name], sizes[name]
+            if type(node) is not scalar_node:    # a shallow copy that remembers where the alias is
+                node = type(node)(node.tag, node.value, ev.start_mark, ev.end_mark, node.flow_style)
             new = size
             if total + size > MAX_YAML_VALUES:
                 fail(ev.start_mark, "YAML aliases expand to more than %d values (an alias bomb?): "
@@ -534,12 +545,12 @@ def _load(path: str) -> Model:
         vnode = top["btmc"][1]
         if not (isinstance(vnode, yaml.ScalarNode) and vnode.tag == _INT
                 and vnode.value.strip() == str(FORMAT_VERSION)):
-            shown = r.kind(vnode)
             if isinstance(vnode, yaml.ScalarNode) and vnode.tag == _STR \
                     and vnode.value.strip() == str(FORMAT_VERSION):
-                shown += " (a string: write btmc: %d without quotes)" % FORMAT_VERSION
+                r.fail(vnode, "btmc", "the format version is the number %d, not a string: write "
+                       "btmc: %d without quotes" % (FORMAT_VERSION, FORMAT_VERSION))
             r.fail(vnode, "btmc", "unsupported format version %s: this btmc reads version %d "
-                   "(write btmc: %d)" % (shown, FORMAT_VERSION, FORMAT_VERSION))
+                   "(write btmc: %d)" % (r.kind(vnode), FORMAT_VERSION, FORMAT_VERSION))
     else:
         r.fail(root, "btmc", "required key missing: a model starts with btmc: %d (the format "
                "version); is this a btmc model file?" % FORMAT_VERSION)
@@ -549,7 +560,8 @@ def _load(path: str) -> Model:
                                                                       ", ".join(TOP_KEYS)))
     for k in ("name", "conditions", "goals", "actions"):
         if k not in top:
-            r.fail(root, k, "required key missing (docs/model-format.md)")
+            r.fail(root, k, "required key missing: a model needs btmc, name, conditions, goals "
+                   "and actions (docs/model-format.md)")
     lines = {k: knode.start_mark.line + 1 for k, (knode, _) in top.items()}
     name = r.text(top["name"][1], "name").strip()
     if not name:
@@ -574,7 +586,7 @@ def _load(path: str) -> Model:
 def _did_you_mean(key: str, known) -> str:
     import difflib
     close = difflib.get_close_matches(key[:100], known, n=1, cutoff=0.75)
-    return " (did you mean %s?)" % close[0] if close else ""
+    return ": did you mean %s?" % close[0] if close else ""
 
 
 def _conditions(r: _Reader, node, lines) -> dict[str, str]:
@@ -595,8 +607,7 @@ def _conditions(r: _Reader, node, lines) -> dict[str, str]:
 def _check_id(r: _Reader, node, key: str, ident: str) -> None:
     problem = id_problem(ident)
     if problem is not None:
-        r.fail(node, key, "%s is not a valid id: %s (ids are [a-z_][a-z0-9_]*, not true or false)"
-               % (_short(ident), problem))
+        r.fail(node, key, "%s is not a valid id: %s" % (_short(ident), problem))
 
 
 def _constraints(r: _Reader, node, conditions) -> tuple[Constraint, ...]:
@@ -646,32 +657,29 @@ def _actions(r: _Reader, node, conditions, lines) -> tuple[Action, ...]:
                            "(write %s)" % (_short(cid), _short(cid[1:].strip(), 40)))
                 if cid not in conditions:
                     problem = id_problem(cid)
-                    r.fail(item, key + ".changes", "%s %s" % (
-                        _short(cid), "is not a condition id (%s)" % problem if problem else
-                        "is an unknown condition: declare it under conditions"))
+                    r.fail(item, key + ".changes", "%s is not a condition id: %s" % (_short(cid), problem)
+                           if problem else "unknown condition %s: declare it under conditions"
+                           % _short(cid))
                 if cid not in changes:
                     changes.append(cid)
         duration = 1
         if "duration" in fields:
             dnode = fields["duration"][1]
-            duration = r.integer(dnode, key + ".duration")
-            if not 1 <= duration <= MAX_DURATION:
-                r.fail(dnode, key + ".duration", "must be a positive integer of at most %d ticks, "
-                       "got %s" % (MAX_DURATION, _short(dnode.value, 30)))
+            duration = r.integer(dnode, key + ".duration", MAX_DURATION, "ticks")
         out.append(Action(aid, label, pre, post, effects, tuple(changes), duration, line))
     return tuple(out)
 
 
 def _no_contradiction(r: _Reader, fields, key, post, effects) -> None:
-    seen: dict[str, tuple[Lit, str]] = {}
+    seen: dict[str, Lit] = {}
     for where, lits in (("post", post), ("effects", effects)):
         for lit in lits:
             other = seen.get(lit.cond)
-            if other is not None and other[0] != lit:
+            if other is not None and other != lit:
                 r.fail(fields[where][1], key + "." + where,
-                       "%s (in %s) and %s (in %s) together: a completion cannot make both true; "
-                       "remove one" % (other[0], other[1], lit, where))
-            seen[lit.cond] = (lit, where)
+                       "%s and %s together in post + effects: a completion cannot make both "
+                       "true; remove one" % (other, lit))
+            seen[lit.cond] = lit
 
 
 def _disturbances(r: _Reader, node, conditions, lines) -> tuple[Disturbance, ...]:

@@ -41,6 +41,19 @@ def subsets(mask: int):
         yield sum(b for b, c in zip(bits, choice) if c)
 
 
+class Bits:
+    """An integer state indexed like a list of condition values (the tick
+    reads only the conditions on its path, so no list is built)."""
+
+    __slots__ = ("s",)
+
+    def __init__(self, s: int):
+        self.s = s
+
+    def __getitem__(self, i: int) -> int:
+        return self.s >> i & 1
+
+
 class Semantics:
     """States, the tick, and the continue / complete / disturbance steps."""
 
@@ -75,7 +88,7 @@ class Semantics:
 
     # -- the tick -------------------------------------------------------
     def _select(self, s: int) -> tuple[str, int | None]:
-        return tick_values(self.tree, [s >> i & 1 for i in range(self.n)])
+        return tick_values(self.tree, Bits(s))
 
     # -- steps (section 4) --------------------------------------------
     def action_of(self, k: int) -> Action:

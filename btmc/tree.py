@@ -46,6 +46,7 @@ class Tree:
         self.act = array("i")         # action index of an Action node, else -1
         self.recursion: list[RecursionStop] = []
         self._conds = list(model.conditions)
+        self._children: dict[int, list[int]] = {}
 
     # -- construction --------------------------------------------------
     def add(self, kind: int, parent: int, lit: Lit | None = None, action: int = -1) -> int:
@@ -67,10 +68,15 @@ class Tree:
         return len(self.kind)
 
     def children(self, i: int) -> list[int]:
-        out, c, end = [], i + 1, i + self.size[i]
-        while c < end:
-            out.append(c)
-            c += self.size[c]
+        """The children of ``i``, left to right (memoised: the analyses walk
+        the same nodes many times)."""
+        out = self._children.get(i)
+        if out is None:
+            out, c, end = [], i + 1, i + self.size[i]
+            while c < end:
+                out.append(c)
+                c += self.size[c]
+            self._children[i] = out
         return out
 
     def path(self, i: int) -> list[int]:

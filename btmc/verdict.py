@@ -35,6 +35,7 @@ class Options:
     engine: str = "auto"              # auto | explicit | symbolic
     confirm: bool = False
     regions: str = "auto"             # auto | always | never
+    engine_budget: float | None = 300.0   # seconds for the symbolic engine (None: no limit)
     solver_factory: object = None
     progress: object = None
 
@@ -84,7 +85,7 @@ def run(tree: Tree, opts: Options | None = None) -> Report:
     r = checker.run()
     checks = dict(r["checks"])
     premises = [checks[c].status for c in PREMISES]
-    conv_result, conv = _convergence(tree, premises, opts, budget)
+    conv_result, conv = _convergence(tree, premises, opts, budget, witness_seeds(tree, checks))
     checks["convergence"] = conv_result
     stats = dict(checker.stats)
     stats["engine"] = conv.engine if conv else None
@@ -99,13 +100,45 @@ def choose_engine(tree: Tree, engine: str) -> str:
     return "explicit" if fits else "symbolic"
 
 
-def run_engine(tree: Tree, engine: str, budget: Budget, progress=None) -> mc.Convergence:
+def run_engine(tree: Tree, engine: str, budget: Budget, progress=None, seeds=(),
+               engine_budget: float | None = None) -> mc.Convergence:
+    """The chosen engine.  Before the symbolic one, a guided explicit search
+    from ``seeds`` (witness states of failed premises) looks for a
+    counterexample, which is much cheaper on large models."""
     if choose_engine(tree, engine) == "explicit":
         return mc.explicit(tree)
-    return mc.symbolic(tree, budget.timeout, budget.deadline, progress)
+    if seeds:
+        found = mc.guided(tree, list(seeds))
+        if found.status == FAILS:
+            return found
+    deadline = budget.deadline
+    if engine_budget is not None:
+        own = time.monotonic() + engine_budget
+        deadline = own if deadline is None else min(deadline, own)
+    res = mc.symbolic(tree, budget.timeout, deadline, progress)
+    if res.status == UNKNOWN and engine_budget is not None and (budget.deadline is None or deadline < budget.deadline):
+        res.note += "; the symbolic engine's budget of %g s was spent (--engine-budget)" % engine_budget
+    return res
 
 
-def _convergence(tree: Tree, premises: list[str], opts: Options, budget: Budget):
+def witness_seeds(tree: Tree, checks: dict) -> list[int]:
+    """States in ``D and AO`` taken from the witnesses of failed premises."""
+    from .analysis import ao_formula
+    from .semantics import Semantics, bit_predicate
+    sem = Semantics(tree)
+    ao = bit_predicate(tree.model, ao_formula(tree))
+    out = []
+    for res in checks.values():
+        for f in res.failures:
+            for key in ("state", "next"):
+                if key in f.witness:
+                    s = sem.state(f.witness[key])
+                    if s not in out and sem.in_domain(s) and ao(s):
+                        out.append(s)
+    return out
+
+
+def _convergence(tree: Tree, premises: list[str], opts: Options, budget: Budget, seeds=()):
     res = CheckResult("convergence")
     n = len(tree.model.conditions)
     all_hold = all(s == HOLDS for s in premises)
@@ -117,7 +150,8 @@ def _convergence(tree: Tree, premises: list[str], opts: Options, budget: Budget)
         engine = opts.engine
         if opts.regions == "always" and engine == "auto":
             engine = "explicit"
-        conv = run_engine(tree, engine, budget, opts.progress)
+        conv = run_engine(tree, engine, budget, opts.progress, seeds if not all_hold else (),
+                          opts.engine_budget)
     if all_hold:
         res.status = HOLDS
         res.by = "theorem-1"

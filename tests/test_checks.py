@@ -168,7 +168,8 @@ def test_every_holds_is_backed_by_a_query():
     r = c.run()
     assert r["checks"]["acc-invariance"].status == "holds"
     live = len(tree.action_nodes) - len(r["dead_nodes"])
-    assert c.stats["unsat"] >= 5 * live        # each per-node premise asked the solver at least once
+    # acc-invariance, assumption-1, progress and deadlock: every live node is in an unsat batch
+    assert c.stats["proved"] >= 4 * live
 
 
 def test_json_schema_is_stable(capsys):

@@ -37,7 +37,7 @@ from __future__ import annotations
 
 import re
 from xml.parsers import expat
-from xml.sax.saxutils import escape, quoteattr
+from xml.sax.saxutils import quoteattr
 
 from .. import __version__, analysis
 from ..errors import InputError
@@ -123,8 +123,21 @@ def tree_id(model: Model) -> str:
 # Export
 # ---------------------------------------------------------------------------
 
+_NOT_XML = re.compile("[^\t\n\r\x20-\ud7ff\ue000-\ufffd\U00010000-\U0010ffff]")
+
+
+def _text(text: str) -> str:
+    """``text`` with the characters XML 1.0 cannot hold replaced by U+FFFD."""
+    return _NOT_XML.sub("\ufffd", text)
+
+
+def _attr(text: str) -> str:
+    return quoteattr(_text(text))
+
+
 def _comment(text: str) -> str:
-    return "<!-- %s -->" % text.replace("--", "- -").replace("\n", " ")
+    """An XML comment; ``--`` cannot occur inside one."""
+    return "<!-- %s -->" % re.sub("-(?=-)", "- ", _text(text).replace("\n", " "))
 
 
 def to_btcpp(tree: Tree, acc: bool = False) -> str:
@@ -151,7 +164,7 @@ def to_btcpp(tree: Tree, acc: bool = False) -> str:
             depth[i] = depth[tree.parent[i]] + 1
         pad = "  " * min(2 + depth[i], MAX_INDENT)
         k = tree.kind[i]
-        name = quoteattr(tree.label(i))
+        name = _attr(tree.label(i))
         if k in CONTROL:
             lines.append("%s<%s name=%s>" % (pad, CONTROL[k], name))
             closing.append((i + tree.size[i] - 1, "%s</%s>" % (pad, CONTROL[k])))
@@ -166,7 +179,7 @@ def to_btcpp(tree: Tree, acc: bool = False) -> str:
         else:
             lit = tree.literal(i)
             used_conds.add(lit.cond)
-            leaf = "<%s name=%s/>" % (conds[lit.cond], quoteattr(model.conditions[lit.cond]))
+            leaf = "<%s name=%s/>" % (conds[lit.cond], _attr(model.conditions[lit.cond]))
             if lit.positive:
                 lines.append(pad + leaf)
             else:
@@ -284,7 +297,7 @@ def _leaf(el: _Element, conds: dict, acts: dict, path: str, model: Model) -> tup
     if el.tag in ("Sequence", "Fallback"):
         raise InputError(path, el.line, el.tag, "plain <%s> resumes at its Running child; the "
                          "paper's tick needs Reactive%s" % (el.tag, el.tag))
-    raise InputError(path, el.line, el.tag, "unknown node %r: not a condition (Is...) or action "
+    raise InputError(path, el.line, el.tag[:80], "unknown node %r: not a condition (Is...) or action "
                      "of model %r" % (name, model.name))
 
 

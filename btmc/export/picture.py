@@ -26,11 +26,12 @@ import io
 import shutil
 import subprocess
 import textwrap
+import warnings
 from dataclasses import dataclass
 from functools import lru_cache
 
 from .. import analysis
-from ..tree import ACTION, CONDITION, FALLBACK, SEQUENCE, Tree
+from ..tree import ACTION, CONDITION, FALLBACK, SEQUENCE, Tree, state_values
 from .dot import COLOURS
 from .witness import acc_condition_nodes, node_statuses, running_action
 
@@ -91,16 +92,21 @@ def text_width(text: str, size: float = FONT_SIZE, bold: bool = False) -> float:
     return font.get_width_height()[0] / 64.0
 
 
+def printable(text: str) -> str:
+    """Control and other unprintable characters (line breaks included) as U+FFFD."""
+    return "".join(ch if ch.isprintable() else "\ufffd" for ch in text)
+
+
 def _lines(tree: Tree, i: int, acc: bool) -> list[str]:
     k = tree.kind[i]
     if k == SEQUENCE:
         return ["\u2192"]
     if k == FALLBACK:
         return ["?"]
-    out = textwrap.wrap(tree.label(i), WRAP) or [""]
+    out = textwrap.wrap(printable(tree.label(i)), WRAP) or [""]
     if k == ACTION and acc:
         text = ", ".join(tree.model.label(x) for x in analysis.acc(tree, i)) or "-"
-        out += textwrap.wrap("ACC: " + text, ACC_WRAP)
+        out += textwrap.wrap(printable("ACC: " + text), ACC_WRAP)
     return out
 
 
@@ -186,16 +192,28 @@ def layout(tree: Tree, acc: bool = False) -> tuple[list[Shape], float, float]:
 # Drawing
 # ---------------------------------------------------------------------------
 
-def _title(tree: Tree, state: dict | None) -> list[str]:
-    out = ["%s: backward chained BT (%d nodes)" % (tree.model.name, len(tree))]
+def _title(tree: Tree, state) -> list[str]:
+    out = [printable("%s: backward chained BT (%d nodes)" % (tree.model.name, len(tree)))]
     if state is not None:
-        true = [c for c in tree.model.conditions if state.get(c)]
+        values = state_values(tree.model, state)
+        true = [c for c, v in zip(tree.model.conditions, values) if v]
         out += textwrap.wrap("state: " + (", ".join(true) or "all conditions false"), 100)
     return out
 
 
-def figure(tree: Tree, state: dict | None = None, acc: bool = False):
-    """A matplotlib :class:`~matplotlib.figure.Figure` of the tree (1 data unit = 1 point)."""
+LEGEND = [("Success", COLOURS["success"]), ("Failure", COLOURS["failure"]),
+          ("Running", COLOURS["running"]), ("not ticked", "white")]
+LEGEND_NOTE = "double stroke: ACC of the running action"
+
+
+def _legend_width() -> float:
+    return sum(24 + text_width(label, 8) for label, _ in LEGEND) + 6 + text_width(LEGEND_NOTE, 8)
+
+
+def figure(tree: Tree, state=None, acc: bool = False):
+    """A matplotlib :class:`~matplotlib.figure.Figure` of the tree (1 data unit
+    = 1 point); ``state`` (anything :func:`btmc.tree.state_values` accepts, or
+    None) colours the tick as in Fig. 6."""
     from matplotlib.figure import Figure
     from matplotlib.patches import Ellipse, Rectangle
 
@@ -216,7 +234,8 @@ def figure(tree: Tree, state: dict | None = None, acc: bool = False):
             if s.node in statuses:
                 s.fill = COLOURS[statuses[s.node]]
             s.double = s.node in double
-    width = max(width, max(text_width(t) for t in title) + 2 * MARGIN, 360.0 if state else 0)
+    width = max(width, max(text_width(t, bold=j == 0) for j, t in enumerate(title)) + 2 * MARGIN,
+                _legend_width() + 2 * MARGIN if state is not None else 0.0)
 
     fig = Figure(figsize=(width / 72, height / 72), dpi=72)
     ax = fig.add_axes((0, 0, 1, 1))
@@ -252,25 +271,26 @@ def figure(tree: Tree, state: dict | None = None, acc: bool = False):
 def _legend(ax, x: float, y: float) -> None:
     """Fig. 6's colours, one small swatch each."""
     from matplotlib.patches import Rectangle
-    items = [("Success", COLOURS["success"]), ("Failure", COLOURS["failure"]),
-             ("Running", COLOURS["running"]), ("not ticked", "white")]
-    for label, colour in items:
+    for label, colour in LEGEND:
         ax.add_patch(Rectangle((x, y), 10, 8, fc=colour, ec="black", lw=0.6))
         ax.text(x + 14, y + 4, label, fontsize=8, family=FONT, ha="left", va="center")
         x += 24 + text_width(label, 8)
-    ax.text(x + 6, y + 4, "double stroke: ACC of the running action", fontsize=8, family=FONT,
+    ax.text(x + 6, y + 4, LEGEND_NOTE, fontsize=8, family=FONT,
             ha="left", va="center")
 
 
-def render(tree: Tree, fmt: str, state: dict | None = None, acc: bool = False) -> bytes:
-    """``fmt`` is ``svg`` or ``png``; the picture's bytes."""
+def render(tree: Tree, fmt: str, state=None, acc: bool = False) -> bytes:
+    """The picture's bytes; ``fmt`` is ``svg`` or ``png``, ``state`` and
+    ``acc`` as for :func:`figure`."""
     import matplotlib
 
     if fmt not in ("svg", "png"):
         raise ValueError("format must be svg or png, not %r" % fmt)
     rc = {"svg.hashsalt": SVG_SALT, "svg.fonttype": "none", "font.family": FONT,
           "path.simplify": False}
-    with matplotlib.rc_context(rc):
+    with matplotlib.rc_context(rc), warnings.catch_warnings():
+        # a label in a script DejaVu Sans lacks is drawn as boxes, not warned about per glyph
+        warnings.filterwarnings("ignore", message="Glyph .* missing from", category=UserWarning)
         fig = figure(tree, state, acc)
         buf = io.BytesIO()
         if fmt == "svg":
@@ -279,7 +299,7 @@ def render(tree: Tree, fmt: str, state: dict | None = None, acc: bool = False) -
             w, h = fig.get_size_inches()
             dpi = min(DPI, MAX_PIXELS / max(w, h))
             if dpi < MIN_DPI:
-                raise PictureError("the tree is too wide for a legible PNG (%.0f x %.0f inches); "
+                raise PictureError("the tree is too large for a legible PNG (%.0f x %.0f inches); "
                                    "use --to svg or --to dot" % (w, h))
             fig.savefig(buf, format="png", dpi=dpi)
     return buf.getvalue()

@@ -113,7 +113,8 @@ def to_py_trees_source(tree: Tree) -> str:
     once and prints the tree with statuses and the action that runs."""
     model = tree.model
     out = ['#!/usr/bin/env python3',
-           '"""Behaviour tree %r exported by btmc %s for py_trees 2.x.' % (model.name, __version__),
+           '# model: %r (%d nodes), exported by btmc %s' % (model.name, len(tree), __version__),
+           '"""A backward chained behaviour tree for py_trees 2.x.',
            '',
            'Composites use memory=False (tick from the root, as in the paper); conditions',
            'read a state dict (condition id -> bool), actions return RUNNING and append',

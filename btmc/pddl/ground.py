@@ -39,6 +39,7 @@ from __future__ import annotations
 
 import hashlib
 import itertools
+import math
 import os
 import re
 import sys
@@ -47,11 +48,12 @@ from dataclasses import dataclass, field
 
 from ..errors import InputError
 from ..formula import IDENT, RESERVED, Lit
-from ..model import Action, Constraint, Model
+from ..model import Action, Model
 from .outline import Outline, outline
 
 MAX_FILE_BYTES = 16 * 1024 * 1024
 MAX_GROUND_ACTIONS = 1_000_000
+MAX_CONDITIONS = 1_000_000
 INSTALL_HINT = "pip install 'btmc[pddl]'"
 
 
@@ -315,7 +317,11 @@ class _Context:
             tags = tuple(frozenset(str(t).lower() for t in term.type_tags) for term in pred.terms)
             self.pred_params[key] = tags
             self.pred_text[key] = str(pred.name)
-            for args in itertools.product(*(self.candidates(t) for t in tags)):
+            cands = [self.candidates(t) for t in tags]
+            if len(self.conditions) + math.prod(len(c) for c in cands) > MAX_CONDITIONS:
+                raise InputError(self.dpath, self.dout.line_of_predicate(key), ":predicates",
+                                 "grounding gives more than %s conditions" % format(MAX_CONDITIONS, ","))
+            for args in itertools.product(*cands):
                 self._declare(key, args)
 
     def _declare(self, pred: str, args: tuple[Obj, ...]) -> None:
@@ -416,7 +422,11 @@ def _ground_actions(ctx: _Context, opts: "Options", counts: dict, constraints=()
         params = [str(v.name).lower() for v in op.parameters]
         tags = [frozenset(str(t).lower() for t in v.type_tags) for v in op.parameters]
         counts[str(op.name)] = 0
-        for binding in itertools.product(*(ctx.candidates(t) for t in tags)):
+        cands = [ctx.candidates(t) for t in tags]
+        if len(actions) + math.prod(len(c) for c in cands) > MAX_GROUND_ACTIONS:
+            raise InputError(ctx.dpath, line, key, "grounding gives more than %s actions"
+                             % format(MAX_GROUND_ACTIONS, ","))
+        for binding in itertools.product(*cands):
             if opts.distinct and len({o.key for o in binding}) < len(binding):
                 continue
             env = dict(zip(params, binding))
@@ -429,9 +439,6 @@ def _ground_actions(ctx: _Context, opts: "Options", counts: dict, constraints=()
                 continue
             actions.append(action)
             counts[str(op.name)] += 1
-            if len(actions) > MAX_GROUND_ACTIONS:
-                raise InputError(ctx.dpath, line, key, "grounding gives more than %d actions"
-                                 % MAX_GROUND_ACTIONS)
     if not actions:
         raise InputError(ctx.dpath, ctx.dout.line(":action"), ":action",
                          "grounding gives no action (no operator, or no objects of its types)")

@@ -248,6 +248,9 @@ def read(model: Model) -> Binding:
     lay_items = r.mapping(items["layout"][1], "simulation.layout", "a mapping of world parameters") \
         if "layout" in items else []
     b.layout = _args(r, module.LAYOUT, lay_items, "simulation.layout", line)
+    for key, message in getattr(module, "check_layout", lambda lay: [])(b.layout):
+        where = next((kn for name, kn, _ in lay_items if name == key), items.get("layout", (wnode,))[0])
+        r.fail(where, "simulation.layout." + key, message)
     reg = module.REGISTRY
     b.conditions = list(_section(r, items["conditions"][1], "simulation.conditions",
                                  list(model.conditions), reg.predicates, "predicate", world,

@@ -25,7 +25,8 @@ from PIL import Image, ImageDraw, ImageFont
 SCALE = 60            # pixels per metre
 MARGIN = 24
 PANEL = 270           # legend / state panel width
-MAX_GIF_FRAMES = 240
+MAX_GIF_FRAMES = 200
+TIMELINE = 44         # height of the per-tick strip under the arena
 PALETTE = [(31, 119, 180), (214, 39, 40), (44, 160, 44), (148, 103, 189), (140, 86, 75),
            (227, 119, 194), (23, 190, 207), (188, 189, 34), (255, 127, 14), (127, 127, 127)]
 
@@ -42,7 +43,7 @@ class Canvas:
 
     def __init__(self, w: float, h: float):
         self.w, self.h = w, h
-        self.size = (int(w * SCALE) + 2 * MARGIN + PANEL, int(h * SCALE) + 2 * MARGIN + 20)
+        self.size = (int(w * SCALE) + 2 * MARGIN + PANEL, int(h * SCALE) + 2 * MARGIN + 20 + TIMELINE)
         self.font, self.small = _font(12), _font(10)
 
     def px(self, p) -> tuple[float, float]:
@@ -98,6 +99,27 @@ def _legend(canvas: Canvas, d, tree, colours: dict, top: int) -> int:
     return top
 
 
+def _timeline(canvas: Canvas, d, run, colours: dict) -> None:
+    """One slice per tick under the arena, coloured by the selected node
+    (white: nothing runs; a black tick mark: a disturbance), so that a
+    lasso's alternation shows even when the robot hardly moves."""
+    x0, x1 = MARGIN, MARGIN + canvas.w * SCALE
+    top = canvas.size[1] - TIMELINE + 4
+    n = max(1, len(run.ticks))
+    width = (x1 - x0) / n
+    for i, t in enumerate(run.ticks):
+        a, b = x0 + i * width, x0 + (i + 1) * width
+        if t.node is not None:
+            d.rectangle([a, top, max(a, b - (1 if width > 3 else 0)), top + 14], fill=colours.get(t.node, (0, 0, 0)))
+        if t.step == "disturbance":
+            d.line([(a, top - 3), (a, top + 17)], fill=(0, 0, 0), width=2)
+    d.rectangle([x0, top, x1, top + 14], outline=(120, 120, 120))
+    d.text((x0, top + 17), "tick 0", fill=(90, 90, 90), font=canvas.small)
+    d.text((x1 - 60, top + 17), "tick %d" % (n - 1), fill=(90, 90, 90), font=canvas.small)
+    d.text((x0 + (x1 - x0) / 2 - 60, top + 17), "selected action per tick", fill=(90, 90, 90),
+           font=canvas.small)
+
+
 def _path_segments(run, colours):
     """Consecutive runs of the robot path with one node each."""
     segs, cur, node = [], [], None
@@ -119,7 +141,7 @@ def trajectory_png(run, world, tree, title: str) -> bytes:
     img = Image.new("RGB", canvas.size, (255, 255, 255))
     d = ImageDraw.Draw(img)
     canvas.draw(d, world.scene())
-    colours = _colours(tree, [k for _, _, k in run.path])
+    colours = _colours(tree, [t.node for t in run.ticks if t.step in ("continue", "complete")])
     if len(run.object_path) > 1:
         d.line([canvas.px(p) for p in run.object_path], fill=(255, 170, 60), width=2)
     for k, pts in _path_segments(run, colours):
@@ -129,6 +151,7 @@ def trajectory_png(run, world, tree, title: str) -> bytes:
         first = [p for p in run.frames[0][3] if p[0] in ("robot", "circle")]
         canvas.draw(d, [_faded(p) for p in first])
         canvas.draw(d, run.frames[-1][3])
+    _timeline(canvas, d, run, colours)
     d.text((MARGIN, 4), title, fill=(0, 0, 0), font=canvas.font)
     top = _legend(canvas, d, tree, colours, MARGIN + 20)
     d.text((canvas.size[0] - PANEL + 8, top + 8), "faded: start; solid: end", fill=(90, 90, 90),
@@ -146,14 +169,46 @@ def _faded(p):
     return ("circle", p[1], p[2], fade(p[3]), fade(p[4]), None)
 
 
+def _palette(base: Image.Image, colours) -> Image.Image:
+    """One GIF palette for every frame (adaptive quantisation costs ~50 ms a
+    frame; mapping to a fixed palette ~2 ms): the scene plus swatches of the
+    colours frames add."""
+    swatch = base.copy()
+    d = ImageDraw.Draw(swatch)
+    extra = list(colours) + [(0, 0, 0), (0, 110, 0), (150, 150, 150), (60, 110, 220), (20, 30, 80),
+                             (255, 160, 0), (150, 80, 0), (150, 90, 30), (200, 170, 130),
+                             (190, 150, 230), (100, 40, 160), (120, 40, 160), (0, 120, 0)]
+    for i, c in enumerate(extra):
+        d.rectangle([i * 12, 0, i * 12 + 11, 40], fill=c)
+    return swatch.convert("P", palette=Image.Palette.ADAPTIVE, colors=128)
+
+
+def _panel(canvas: Canvas, tree, tick, k, colours: dict) -> Image.Image:
+    """The right-hand panel: selected action and measured conditions."""
+    img = Image.new("RGB", (PANEL, canvas.size[1]), (255, 255, 255))
+    d = ImageDraw.Draw(img)
+    x, y = 8, MARGIN + 20
+    label = tree.describe(k) if k is not None else tick.status.upper()
+    d.text((x, y), label, fill=colours.get(k, (0, 0, 0)), font=canvas.font)
+    y += 22
+    for i, lab in enumerate(tree.model.conditions.values()):
+        on = bool(tick.state >> i & 1)
+        d.text((x, y), ("[x] " if on else "[ ] ") + lab, fill=(0, 110, 0) if on else (150, 150, 150),
+               font=canvas.small)
+        y += 14
+    return img
+
+
 def run_gif(run, world, tree, title: str, speedup: float = 4.0) -> bytes:
     """An animation of the run: per frame the world, the path so far, the
     moving parts, and a panel with the tick, the selected action and the
-    measured conditions."""
+    measured conditions.  Played ``speedup`` times faster than simulated
+    time; at most ``MAX_GIF_FRAMES`` frames (evenly subsampled)."""
     canvas = Canvas(world.w, world.h)
     base = Image.new("RGB", canvas.size, (255, 255, 255))
     canvas.draw(ImageDraw.Draw(base), world.scene())
-    colours = _colours(tree, [k for _, _, k in run.path])
+    colours = _colours(tree, [t.node for t in run.ticks if t.step in ("continue", "complete")])
+    palette = _palette(base, colours.values())
     frames = run.frames
     stride = max(1, math.ceil(len(frames) / MAX_GIF_FRAMES))
     chosen = frames[::stride]
@@ -165,7 +220,7 @@ def run_gif(run, world, tree, title: str, speedup: float = 4.0) -> bytes:
     td = ImageDraw.Draw(trail)
     subs_per_tick = max(1, len(run.path) // max(1, run.control_ticks()))
     drawn = 0
-    model = tree.model
+    panels: dict = {}
     images = []
     for idx, t, k, prims in chosen:
         upto = min(len(run.path), int(round(t / run.dt * subs_per_tick)))
@@ -178,19 +233,14 @@ def run_gif(run, world, tree, title: str, speedup: float = 4.0) -> bytes:
         canvas.draw(d, prims)
         tick = run.ticks[idx]
         d.text((MARGIN, 4), "%s   tick %d   t = %.1f s" % (title, idx, t), fill=(0, 0, 0), font=canvas.font)
-        x, y = canvas.size[0] - PANEL + 8, MARGIN + 20
-        label = tree.describe(k) if k is not None else tick.status.upper()
-        d.text((x, y), label, fill=colours.get(k, (0, 0, 0)), font=canvas.font)
-        y += 22
-        for i, (cid, lab) in enumerate(model.conditions.items()):
-            on = bool(tick.state >> i & 1)
-            d.text((x, y), ("[x] " if on else "[ ] ") + lab, fill=(0, 110, 0) if on else (150, 150, 150),
-                   font=canvas.small)
-            y += 14
-        images.append(img.convert("P", palette=Image.Palette.ADAPTIVE, colors=64))
-    buf = io.BytesIO()
+        key = (tick.state, k, tick.status)
+        if key not in panels:
+            panels[key] = _panel(canvas, tree, tick, k, colours)
+        img.paste(panels[key], (canvas.size[0] - PANEL, 0))
+        images.append(img.quantize(palette=palette, dither=Image.Dither.NONE))
     if not images:
-        images = [base.convert("P", palette=Image.Palette.ADAPTIVE, colors=64)]
+        images = [base.quantize(palette=palette, dither=Image.Dither.NONE)]
+    buf = io.BytesIO()
     images[0].save(buf, format="GIF", save_all=True, append_images=images[1:], duration=duration,
                    loop=0, optimize=False, disposal=1)
     return buf.getvalue()

@@ -115,6 +115,7 @@ class Loop:
         b = self.binding
         dt, n_sub = b.dt, b.substeps
         h = dt / n_sub
+        world.dt = dt
         pending = sorted(((tm, i, d) for i, (d, tm) in enumerate(disturb)), key=lambda x: (x[0], x[1]))
         run = Run([], "bound", bound, dt)
         ticks = run.ticks
@@ -157,8 +158,9 @@ class Loop:
                 if record:
                     x, y = world.robot_pos
                     run.path.append((x, y, k))
-                    if hasattr(world, "obj_pos"):
-                        run.object_path.append(world.obj_pos)
+                    trail = world.trail_point()
+                    if trail is not None:
+                        run.object_path.append(trail)
                     if FRAMES_PER_TICK > 1 and (i + 1) * FRAMES_PER_TICK % n_sub == 0 and i + 1 < n_sub:
                         run.frames.append((len(ticks) - 1, t + (i + 1) * h, k, world.dynamic()))
             cur.step = "pending"

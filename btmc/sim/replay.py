@@ -2,9 +2,12 @@
 
 A trace (docs/trace-format.md, however it was produced) starts in an
 abstract state.  :func:`concretise` searches, seeded, for a continuous
-configuration whose *measured* state is exactly that state; :func:`replay`
-then runs the closed loop from it, applying the trace's disturbances, and
-decides whether the continuous run shows the same failure:
+configuration whose *measured* state is exactly that state -- or, failing
+that, agrees with it on every condition the tick reads along the trace
+(:func:`relevant_mask`; a checker's minimal counterexample may give unread
+conditions values no robot can measure).  :func:`replay` then runs the
+closed loop from it, applying the trace's disturbances, and decides whether
+the continuous run shows the same failure:
 
 * ``lasso`` -- the trace's cycle of actions (as *episodes*: a node selected
   until it completes or another node is selected) repeats at least ``k``
@@ -30,7 +33,7 @@ from ..analysis import ao_formula
 from ..errors import InputError
 from ..formula import FormulaError, parse_literal
 from ..semantics import Semantics, bit_predicate
-from ..tree import SUCCESS, Tree
+from ..tree import SUCCESS, Tree, tick_values
 from .loop import Loop, Run
 
 K_REPEATS = 3
@@ -61,24 +64,82 @@ def search(binding, accept, seed: int, tries: int):
     raise NoConfiguration(tries, [])
 
 
-def concretise(binding, target: int, seed: int, tries: int = DEFAULT_TRIES):
-    """A configuration whose measured abstract state is exactly ``target``."""
+class _Reads(list):
+    """Condition values that remember which indices the tick reads."""
+
+    def __init__(self, values):
+        super().__init__(values)
+        self.read: set[int] = set()
+
+    def __getitem__(self, i):
+        self.read.add(i)
+        return list.__getitem__(self, i)
+
+
+def read_mask(tree: Tree, states) -> int:
+    """The conditions :func:`btmc.tree.tick_values` reads on any of
+    ``states``: the only ones the selected action depends on."""
+    n = len(tree.model.conditions)
+    mask = 0
+    for s in states:
+        vals = _Reads([s >> i & 1 for i in range(n)])
+        tick_values(tree, vals)
+        mask |= sum(1 << i for i in vals.read)
+    return mask
+
+
+def relevant_mask(trace, tree: Tree) -> int:
+    """What a concretisation must agree on when an exact one is not found:
+    the conditions the tick reads along the trace -- on every step of a
+    lasso (its cycle repeats), on every step but the last for the other
+    kinds (the last state is the outcome the replay is to reproduce)."""
+    states = [st.state for st in trace.steps]
+    if trace.kind != "lasso" and len(states) > 1:
+        states = states[:-1]
+    return read_mask(tree, states)
+
+
+@dataclass
+class Concrete:
+    config: dict
+    samples: int
+    exact: bool
+    differs: list          # condition labels that differ from the trace's (relaxed match)
+
+
+def concretise(binding, target: int, seed: int, tries: int = DEFAULT_TRIES, relevant: int | None = None,
+               extra: int = 2000) -> Concrete:
+    """A configuration whose measured abstract state is exactly ``target``;
+    failing that (``tries`` samples), one that agrees with it on the
+    ``relevant`` mask (the first such, after looking ``extra`` samples more
+    for an exact one)."""
     rng = random.Random(seed)
     world = binding.make_world()
     names = list(binding.model.conditions)
-    best = None
+    labels = lambda bits: [binding.model.conditions[c] for i, c in enumerate(names) if bits >> i & 1]
+    best, relaxed, limit = None, None, tries
     for i in range(tries):
+        if i >= limit:
+            break
         config = world.sample(rng)
         world.configure(config)
         s = binding.measure(world)
         if s == target:
-            return config, i + 1
+            return Concrete(config, i + 1, True, [])
+        if relaxed is None and relevant is not None and (s ^ target) & relevant == 0:
+            relaxed = Concrete(config, i + 1, False, labels(s ^ target))
+            limit = min(tries, i + 1 + extra)
         diff = bin(s ^ target).count("1")
         if best is None or diff < best[0]:
             best = (diff, s)
-    diff_bits = best[1] ^ target if best else 0
-    closest = [binding.model.conditions[c] for i, c in enumerate(names) if diff_bits >> i & 1]
-    raise NoConfiguration(tries, closest)
+    if relaxed is not None:
+        return relaxed
+    raise NoConfiguration(tries, labels(best[1] ^ target) if best else [])
+
+
+def in_and_or(tree: Tree, s: int) -> bool:
+    """``s`` satisfies ``D and AO`` (Definition 9; Theorem 1's region)."""
+    return Semantics(tree).in_domain(s) and bit_predicate(tree.model, ao_formula(tree))(s)
 
 
 def random_start(binding, tree: Tree, seed: int, tries: int = 10000):
@@ -248,6 +309,8 @@ class Replay:
     k: int
     abstract: list          # selected node per abstract step
     disturb: list
+    exact: bool = True      # the start measures as the trace's initial state exactly
+    differs: list = field(default_factory=list)   # else: the (unread) conditions that differ
 
 
 def initial_line(path: str) -> int:
@@ -289,14 +352,16 @@ def replay(binding, tree: Tree, trace, trace_path: str, seed: int = 0, k: int = 
                          "ACC literals")
     pattern = cycle_pattern(nodes, steps, trace.cycle_start) if trace.kind == "lasso" else []
     try:
-        config, used = concretise(binding, trace.steps[0].state, seed, tries)
+        found = concretise(binding, trace.steps[0].state, seed, tries, relevant_mask(trace, tree))
     except NoConfiguration as exc:
         state = ", ".join(model.conditions[c] for c in Semantics(tree).true_conditions(trace.steps[0].state))
         raise InputError(trace_path, initial_line(trace_path), "initial",
-                         "no configuration of world %r measures as the initial state {%s} after %d "
-                         "seeded samples (seed %d); the closest differs on: %s"
+                         "no configuration of world %r measures as the initial state {%s}, nor agrees "
+                         "with it on the conditions the tick reads along the trace, after %d seeded "
+                         "samples (seed %d); the closest differs on: %s"
                          % (binding.world_name, state, exc.tries, seed,
                             ", ".join(exc.closest) or "nothing")) from None
+    config, used = found.config, found.samples
     disturb = [(st.disturbance, i * binding.dt) for i, st in enumerate(trace.steps)
                if st.step == "disturbance"]
     world = binding.make_world()
@@ -304,7 +369,7 @@ def replay(binding, tree: Tree, trace, trace_path: str, seed: int = 0, k: int = 
     window = _window(trace, tree, binding, k, pattern)
     run = Loop(binding, tree).run(world, window, disturb, record=record)
     verdict = judge(trace, tree, run, k, pattern, violated)
-    return Replay(verdict, run, config, used, k, nodes, disturb)
+    return Replay(verdict, run, config, used, k, nodes, disturb, found.exact, found.differs)
 
 
 def side_by_side(rep: Replay, trace, tree: Tree, rows: int = 40) -> str:

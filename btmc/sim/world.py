@@ -132,6 +132,28 @@ def rounded(x: float, nd: int = 3) -> float:
 
 
 # ---------------------------------------------------------------------------
+# Controllers
+# ---------------------------------------------------------------------------
+
+class Controller:
+    """An action's continuous controller ``f_i`` (Definition 1).  It runs
+    while its action node is selected: :meth:`on_tick` once per BT tick
+    (planning, decisions), :meth:`on_substep` every physics substep
+    (P-control, timers).  A new instance starts each time the node is
+    selected anew (after another node, a completion or a disturbance)."""
+
+    def __init__(self, world, **args):
+        self.args = args
+        self.timer = 0.0
+
+    def on_tick(self, world) -> None:
+        pass
+
+    def on_substep(self, world, h: float) -> None:
+        world.stop()
+
+
+# ---------------------------------------------------------------------------
 # The world
 # ---------------------------------------------------------------------------
 
@@ -151,6 +173,7 @@ class World:
     turn_max = 6.0         # rad/s
     query_radius = 0.2     # swept radius of the planner's segment queries
     waypoint_tol = 0.25    # m: a waypoint counts as reached within this
+    dt = 1.0               # s: the BT tick period (set by the loop)
 
     def __init__(self):
         self.space = pymunk.Space()
@@ -304,6 +327,10 @@ class World:
 
     def sample(self, rng) -> dict:                         # pragma: no cover - abstract
         raise NotImplementedError
+
+    def trail_point(self):
+        """A second point whose path the PNG draws (an object), or None."""
+        return None
 
     def data(self) -> dict:
         """Measured quantities recorded in the trace (``steps[i].world``)."""

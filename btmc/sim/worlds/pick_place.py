@@ -35,8 +35,8 @@ import math
 
 import pymunk
 
-from ..world import (DOOR, NO_COLLISION, OBJECT, Param, Registry, World, clamp, dist,
-                     in_rect, rounded, wrap_angle)
+from ..world import (DOOR, NO_COLLISION, OBJECT, Controller, Param, Registry, World, clamp, dist,
+                     in_rect, rounded)
 
 REGISTRY = Registry()
 TARGETS = ("object", "goal", "station", "door")
@@ -128,7 +128,8 @@ class PickPlaceWorld(World):
         self.space.add(self.drone)
         self.grip = None           # the gripper's PivotJoint, when holding
         self.drone_grip = None
-        self.drone_mode = "idle"   # idle | fetch | deliver | return
+        self.drone_mode = "idle"   # idle | fetch | ready | deliver | return
+        self.deliver_speed = layout["drone_speed"]
         self.money = 0
         self.task = False
         self.agent_present = False
@@ -210,35 +211,51 @@ class PickPlaceWorld(World):
                 self.drone.position = self.agent_home
             self.drone_mode = "fetch"
 
-    def before_step(self, h: float) -> None:
-        """The drone (another agent, kinematic): fetch the object, fly it to
-        the goal, drop it there; it is paid on delivery."""
-        if self.drone_mode == "idle":
-            self.drone.velocity = (0.0, 0.0)
+    def start_delivery(self) -> None:
+        """Take the object (from the floor or the robot's gripper) and fly it
+        to the goal within this tick, so that the abstraction's completion --
+        ``object_at_goal`` together with ``!object_in_gripper`` -- is what the
+        next tick measures (Remark 1: the controller is designed to keep the
+        abstraction's promises)."""
+        if self.drone_mode != "ready":
             return
-        target = {"fetch": self.obj_pos, "deliver": self.goal, "return": self.agent_home}[self.drone_mode]
+        self.release()
+        self.obj.position = self.drone.position
+        self.drone_grip = pymunk.PivotJoint(self.drone, self.obj, (0.0, 0.0), (0.0, 0.0))
+        self.space.add(self.drone_grip)
+        self.obj_shape.filter = NO_COLLISION      # lifted off the floor
+        self.deliver_speed = max(self.layout["drone_speed"], dist(self.obj_pos, self.goal) / (0.5 * self.dt))
+        self.drone_mode = "deliver"
+
+    def before_step(self, h: float) -> None:
+        """The drone (another agent, kinematic): fly to the object and hover
+        over it; on the payer's tick carry it to the goal and drop it there;
+        it is paid on delivery."""
+        mode = self.drone_mode
+        if mode in ("idle", "ready"):
+            self.drone.velocity = (0.0, 0.0)
+            if mode == "ready":
+                self.drone.position = self.obj_pos
+            return
+        target = {"fetch": self.obj_pos, "deliver": self.goal, "return": self.agent_home}[mode]
+        speed = self.deliver_speed if mode == "deliver" else self.layout["drone_speed"]
         p = self.drone.position
         d = dist((p.x, p.y), target)
-        step = self.layout["drone_speed"] * h
-        if d <= step:
+        if d <= speed * h:
             self.drone.position = target
             self.drone.velocity = (0.0, 0.0)
             self._drone_arrived()
         else:
-            v = self.layout["drone_speed"] / d
-            self.drone.velocity = ((target[0] - p.x) * v, (target[1] - p.y) * v)
+            self.drone.velocity = ((target[0] - p.x) * speed / d, (target[1] - p.y) * speed / d)
 
     def _drone_arrived(self) -> None:
         if self.drone_mode == "fetch":
-            self.release()                       # hand-over from the robot's gripper
-            self.obj.position = self.drone.position
-            self.drone_grip = pymunk.PivotJoint(self.drone, self.obj, (0.0, 0.0), (0.0, 0.0))
-            self.space.add(self.drone_grip)
-            self.obj_shape.filter = NO_COLLISION  # lifted off the floor
-            self.drone_mode = "deliver"
+            self.drone_mode = "ready"
         elif self.drone_mode == "deliver":
             self.space.remove(self.drone_grip)
             self.drone_grip = None
+            self.obj.position = self.drone.position      # set down under the drone
+            self.space.reindex_shapes_for_body(self.obj)
             self.obj.velocity = (0.0, 0.0)
             self.obj_shape.filter = self.obj_filter
             self.money = max(0, self.money - 1)
@@ -360,6 +377,9 @@ class PickPlaceWorld(World):
         return value
 
     # -- records and drawing ------------------------------------------------
+    def trail_point(self):
+        return self.obj_pos
+
     def data(self) -> dict:
         d = super().data()
         ox, oy = self.obj_pos
@@ -402,6 +422,31 @@ class PickPlaceWorld(World):
         if self.money:
             out.append(("text", (x + 0.35, y + 0.35), "$", (0, 120, 0)))
         return out
+
+
+def check_layout(lay: dict) -> list[tuple[str, str]]:
+    """Geometric sanity of a layout: ``[(key, message)]``."""
+    w, h = lay["arena"]
+    out = []
+    if not (2 <= w <= 200 and 2 <= h <= 200):
+        return [("arena", "width and height must be between 2 and 200 m, got %r" % lay["arena"])]
+    inside = lambda p, m=0.0: m <= p[0] <= w - m and m <= p[1] <= h - m
+    for key in ("goal", "station", "agent_home"):
+        if not inside(lay[key], 0.4):
+            out.append((key, "%r is not inside the %gx%g m arena (0.4 m from its walls)" % (lay[key], w, h)))
+    r = lay["object_region"]
+    if not (inside(r[:2], 0.25) and inside(r[2:], 0.25)):
+        out.append(("object_region", "%r is not inside the arena (0.25 m from its walls)" % (r,)))
+    if lay["wall_x"] is not None:
+        y0, y1 = sorted(lay["doorway"])
+        if not 1.0 <= lay["wall_x"] <= w - 1.0:
+            out.append(("wall_x", "must be at least 1 m from the arena's sides, got %g" % lay["wall_x"]))
+        elif not (0 < y0 and y1 < h and y1 - y0 >= 2 * World.robot_radius + 0.2):
+            out.append(("doorway", "must lie inside the arena and be at least %.1f m wide, got %r"
+                        % (2 * World.robot_radius + 0.2, lay["doorway"])))
+        elif lay["goal"][0] <= lay["wall_x"] + 0.4:
+            out.append(("goal", "must be inside the goal room (x > wall_x + 0.4)"))
+    return out
 
 
 def make(layout: dict) -> PickPlaceWorld:
@@ -489,22 +534,6 @@ def door_open(w: PickPlaceWorld) -> bool:
 # ---------------------------------------------------------------------------
 # Controllers: the actions' f_i (Definition 1)
 # ---------------------------------------------------------------------------
-
-class Controller:
-    """Runs while its action node is selected: :meth:`on_tick` once per BT
-    tick (planning), :meth:`on_substep` every physics substep (P-control,
-    timers).  A new instance starts each time the node is (re)selected."""
-
-    def __init__(self, world: PickPlaceWorld, **args):
-        self.args = args
-        self.timer = 0.0
-
-    def on_tick(self, w: PickPlaceWorld) -> None:
-        pass
-
-    def on_substep(self, w: PickPlaceWorld, h: float) -> None:
-        w.stop()
-
 
 def _speed(w: PickPlaceWorld) -> float:
     return w.carry_speed if w.grip is not None else w.speed
@@ -631,6 +660,10 @@ class PayAgent(Controller):
     """Stand still and pay the agent, whose drone delivers the object to the
     goal (the money leaves on delivery)."""
 
+    def on_tick(self, w):
+        if w.money > 0:
+            w.start_delivery()
+
     def on_substep(self, w, h):
         w.stop()
         if w.money > 0:
@@ -683,5 +716,3 @@ def close_door(w: PickPlaceWorld) -> bool:
     w.set_door(True)
     return True
 
-
-__all__ = ["REGISTRY", "LAYOUT", "START_KEYS", "make", "PickPlaceWorld", "wrap_angle"]

@@ -1,0 +1,15 @@
+btmc: 1
+name: corpus-base
+conditions:
+  a: A
+  b: B
+  c: C
+constraints:
+  - a -> !c
+goals: [a]
+actions:
+  - get_a
+disturbances:
+  lose_b:
+    when: b & !a
+    effect: ['!b']

@@ -1,0 +1,2 @@
+- btmc: 1
+- name: x

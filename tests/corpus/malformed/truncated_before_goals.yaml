@@ -1,0 +1,8 @@
+btmc: 1
+name: corpus-base
+conditions:
+  a: A
+  b: B
+  c: C
+constraints:
+  - a -> !c

@@ -1,0 +1,13 @@
+btmc: 1
+name: corpus-base
+conditions:
+  a: A
+  b: B
+  c: C
+constraints:
+  - a -> !c
+goals: [a]
+actions:
+  get_a:
+    label: Get A
+    pre: [b]

@@ -1,0 +1,19 @@
+btmc: 1
+name: corpus-base
+conditions:
+  a: A
+  b: B
+  c: C
+constraints:
+goals: [a]
+actions:
+  get_a:
+    label: Get A
+    pre: [b]
+    post: [a]
+    effects: ['!c']
+    changes: [c]
+    duration: 2
+  get_b:
+    post: [b]
+disturbances:
