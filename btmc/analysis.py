@@ -5,8 +5,7 @@
 * :func:`status_formulas` -- ``Success``/``Failure`` of every node and the
   formula under which the tick reaches it, as formulas (Table I), the
   definitions the Z3 encoding and the explicit engine both implement;
-* :func:`flatten` -- the flattened form ``Fallback(Sequence(C_1, A_1), ...)``
-  of Section IV-D.
+* the flattened form of Section IV-D is in :mod:`btmc.flatten`.
 """
 
 from __future__ import annotations
@@ -176,44 +175,28 @@ def status_formulas(tree: Tree) -> StatusFormulas:
     return StatusFormulas(succ, fail, reach)
 
 
-# ---------------------------------------------------------------------------
-# Flattened form (Section IV-D, Fig. 9)
-# ---------------------------------------------------------------------------
+def guaranteed(tree: Tree, i: int) -> frozenset[Lit]:
+    """Literals true in every state where the tick reaches node ``i``: the
+    literal of every left sibling in an ancestor Sequence (it had to
+    succeed; a PPA succeeds exactly when its condition does) and the negated
+    condition of every ancestor PPA the path enters through an option (the
+    condition had to fail)."""
+    out = set()
+    path = tree.path(i)
+    for p, child in zip(path, path[1:]):
+        for c in tree.children(p):
+            if c >= child:
+                break
+            lit = tree.literal(c)
+            if lit is None:
+                continue
+            if tree.kind[p] == SEQUENCE:
+                out.add(lit)
+            elif tree.kind[c] == CONDITION:
+                out.add(lit.negated())
+    return frozenset(out)
 
-@dataclass(frozen=True)
-class FlatRow:
-    """One ``Sequence(C_i, A_i)`` of the flattened tree: the action node and
-    the literals that must return Success (green in Fig. 9) and Failure (red)
-    for it to run."""
 
-    node: int
-    success: tuple[Lit, ...]
-    failure: tuple[Lit, ...]
-
-
-def flatten(tree: Tree, nodes: list[int] | None = None) -> list[FlatRow]:
-    """Section IV-D: one row per action node (``nodes``, default all), in DFS
-    (= priority) order.  For a tree built by Algorithm 1, ``success`` is
-    ACC + preconditions and ``failure`` the PPA conditions on the path; the
-    sequence of the row only needs the literal conditions Lemma 2 names, the
-    failed earlier options are left to the rows before it."""
-    rows = []
-    for k in (tree.action_nodes if nodes is None else nodes):
-        path = tree.path(k)
-        success: list[Lit] = []
-        failure: list[Lit] = []
-        for depth, node in enumerate(path[:-1]):
-            on_path = path[depth + 1]
-            for child in tree.children(node):
-                if child == on_path:
-                    break
-                lit = tree.literal(child)
-                if lit is None:
-                    continue
-                target = success if tree.kind[node] == SEQUENCE else failure
-                if tree.kind[node] == FALLBACK and tree.kind[child] != CONDITION:
-                    continue
-                if lit not in target:
-                    target.append(lit)
-        rows.append(FlatRow(k, tuple(success), tuple(failure)))
-    return rows
+def consistent(lits) -> bool:
+    """No literal together with its negation."""
+    return not any(l.negated() in lits for l in lits)

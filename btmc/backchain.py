@@ -23,7 +23,7 @@ from .formula import Lit
 from .model import Model
 from .tree import ACTION, CONDITION, FALLBACK, SEQUENCE, RecursionStop, Tree
 
-DEFAULT_MAX_NODES = 5_000_000
+DEFAULT_MAX_NODES = 1_000_000
 
 
 def achievers(model: Model) -> dict[Lit, list[int]]:
@@ -36,19 +36,35 @@ def achievers(model: Model) -> dict[Lit, list[int]]:
     return out
 
 
-def build(model: Model, max_nodes: int | None = DEFAULT_MAX_NODES) -> Tree:
+def build(model: Model, max_nodes: int | None = DEFAULT_MAX_NODES, prune_dead: bool = False) -> Tree:
     """Algorithm 1 on ``model``'s goals.
+
+    ``prune_dead`` (optional, docs/design.md "Pruning dead expansions") also
+    leaves a literal as a condition leaf where the tick can never enter its
+    PPA's options, so every node below would be dead:
+
+    * the literal is *guaranteed* on its root path: a left sibling in an
+      ancestor Sequence requires it (that sibling must succeed first), or an
+      ancestor PPA requires its negation (the PPA's condition must fail);
+    * an earlier precondition of the same option can never succeed there
+      (its negation is guaranteed), so the tick never gets past it.
+
+    The pruned tree ticks exactly like the full one in every state (same
+    selected action, same DFS order of the surviving nodes); only dead
+    action nodes disappear, and the And-Or region can only shrink (a PPA
+    ``l or X`` becomes ``l``).  ``tree.pruned`` counts the cuts.
 
     Raises :class:`~btmc.errors.ResourceLimit` (with the size the tree would
     have and the literals that multiply it) when it would exceed ``max_nodes``.
     """
     ach = achievers(model)
     tree = Tree(model)
+    tree.pruned = 0
     root = tree.add(SEQUENCE, -1)
-    # work items, popped from the end: ("lit", lit, parent, ppa_path)
-    # | ("option", action index, parent, ppa_path) | ("close", node)
+    # work items, popped from the end: ("lit", lit, parent, ppa_path, guaranteed, blocked)
+    # | ("option", action index, parent, ppa_path, guaranteed) | ("action", a, parent) | ("close", node)
     work: list[tuple] = [("close", root)]
-    work.extend(("lit", g, root, ()) for g in reversed(model.goals))
+    work.extend(reversed(_sequence_items(model.goals, root, (), frozenset(), prune_dead)))
     while work:
         item = work.pop()
         what = item[0]
@@ -60,25 +76,41 @@ def build(model: Model, max_nodes: int | None = DEFAULT_MAX_NODES) -> Tree:
         if what == "action":
             tree.add(ACTION, item[2], action=item[1])
         elif what == "lit":
-            _, lit, parent, ppa_path = item
+            _, lit, parent, ppa_path, guaranteed, blocked = item
             achieving = [p for p in ppa_path if tree.literal(p) == lit]
-            if lit not in ach or achieving:
+            cut = prune_dead and (blocked or lit in guaranteed)
+            if lit not in ach or achieving or cut:
                 node = tree.add(CONDITION, parent, lit)
                 if achieving:
-                    cut = ppa_path.index(achieving[-1]) + 1
-                    tree.recursion.append(RecursionStop(node, lit, ppa_path[:cut]))
+                    at = ppa_path.index(achieving[-1]) + 1
+                    tree.recursion.append(RecursionStop(node, lit, ppa_path[:at]))
+                elif cut:
+                    tree.pruned += 1
                 continue
             ppa = tree.add(FALLBACK, parent, lit)
             tree.add(CONDITION, ppa, lit)
             work.append(("close", ppa))
-            work.extend(("option", a, ppa, ppa_path + (ppa,)) for a in reversed(ach[lit]))
+            inner = guaranteed | {lit.negated()} if prune_dead else guaranteed
+            work.extend(("option", a, ppa, ppa_path + (ppa,), inner) for a in reversed(ach[lit]))
         else:                                          # "option": Sequence(pre(a)..., a)
-            _, a, parent, ppa_path = item
+            _, a, parent, ppa_path, guaranteed = item
             seq = tree.add(SEQUENCE, parent)
             work.append(("close", seq))
             work.append(("action", a, seq))
-            work.extend(("lit", p, seq, ppa_path) for p in reversed(model.actions[a].pre))
+            work.extend(reversed(_sequence_items(model.actions[a].pre, seq, ppa_path, guaranteed, prune_dead)))
     return tree
+
+
+def _sequence_items(lits, parent, ppa_path, guaranteed, prune_dead):
+    """Work items for the literal children of a Sequence, left to right: each
+    child may rely on its left siblings having succeeded."""
+    items, blocked = [], False
+    for lit in lits:
+        items.append(("lit", lit, parent, ppa_path, guaranteed, blocked))
+        if prune_dead:
+            blocked = blocked or lit.negated() in guaranteed
+            guaranteed = guaranteed | {lit}
+    return items
 
 
 # ---------------------------------------------------------------------------
@@ -153,4 +185,5 @@ def _too_large(model: Model, max_nodes: int) -> str:
                 "achievers is too deep to count" % max_nodes)
     top = ", ".join("%s (%s times)" % (lit, format(n, ",")) for lit, n in counts.most_common(5))
     return ("backward chaining would build a tree of %s nodes, more than --max-nodes %s; "
-            "the literals expanded most often: %s" % (format(total, ","), format(max_nodes, ","), top))
+            "the literals expanded most often: %s (--prune-dead leaves out the expansions the tick "
+            "can never enter; --max-nodes raises the bound)" % (format(total, ","), format(max_nodes, ","), top))

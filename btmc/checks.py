@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 
 import z3
 
-from .analysis import acc, ao_formula
+from .analysis import acc, ao_formula, consistent, guaranteed
 from .encode import Encoding, View, mask_of
 from .errors import InternalError
 from .formula import Lit, to_text
@@ -35,6 +35,7 @@ PREMISES = ("goals", "objective-acc", "acc-invariance", "assumption-1", "assumpt
             "progress", "deadlock")
 MAX_EXPANDED_COMPLETIONS = 1 << 10     # beyond: a quantified deadlock query
 BATCH = 256                            # items per batched query (measured: larger batches solve slower)
+MAX_BATCHES = 8                        # ... unless that makes more batches than this
 
 
 @dataclass
@@ -181,7 +182,8 @@ class Checker:
         witness)."""
         out: dict = {}
         items = list(items)
-        work = [items[i:i + BATCH] for i in range(0, len(items), BATCH)][::-1]
+        size = max(BATCH, -(-len(items) // MAX_BATCHES))
+        work = [items[i:i + size] for i in range(0, len(items), size)][::-1]
         total = len(items)
         while work:
             batch = work.pop()
@@ -203,8 +205,9 @@ class Checker:
                 guards["#g%d" % n] = item
                 solver.add(z3.Implies(g, _all(terms, self.enc)))
                 for i in view.abstracted:
-                    if i in self.enc.side:
-                        side[i] = self.enc.side[i]
+                    sh = self.enc.shape[i]
+                    if sh in self.enc.side:
+                        side[sh] = self.enc.side[sh]
             for t in self.domain() + list(side.values()):
                 solver.add(t)
             solver.add(_any([z3.Bool(name, self.enc.ctx) for name in guards], self.enc))
@@ -330,27 +333,32 @@ class Checker:
 
         A witness is first built from the subtrees' realisable assignments
         (every left sibling on the path set to return what lets the tick go
-        on) and checked on the explicit semantics; only the nodes where that
-        fails ask the solver."""
-        dead = []
-        for n, k in enumerate(self.nodes):
+        on) and checked on the explicit semantics; the nodes where that fails
+        go to the solver in batches (an unsat batch proves all its nodes dead;
+        a model is a witness for one node, validated before it counts)."""
+        rest = []
+        for k in self.nodes:
             if self._constructed_witness(k):
                 self.reachable[k] = HOLDS
                 self.stats["constructed"] += 1
-                continue
+            else:
+                rest.append(k)
+        self.progress("reachable", len(self.nodes) - len(rest), len(self.nodes))
 
-            def build(exact, k=k):
-                v = self.view(k, exact)
-                return self.domain() + [v.reach(k, False)] + v.side
+        def build(k, exact):
+            v = self.view(k, exact)
+            return [v.reach(k, False)] + (self.domain() + v.side if exact else []), v
 
-            def validate(m, exact, k=k):
-                s, _ = self.states(m, 0, self.view(k, exact))
-                return {} if self.sem.in_domain(s) and self.sem.select(s) == (RUNNING, k) else None
-            status, _ = self.decide(build, validate)
+        def validate(k, m, exact):
+            s, _ = self.states(m, 0, self.view(k, exact))
+            return {} if self.sem.in_domain(s) and self.sem.select(s) == (RUNNING, k) else None
+        decided = self.decide_batch("reachable", rest, build, validate)
+        dead = []
+        for k in rest:
+            status, _ = decided[k]            # "fails" = a violation of deadness: reachable
             self.reachable[k] = {HOLDS: FAILS, FAILS: HOLDS, UNKNOWN: UNKNOWN}[status]
             if status == HOLDS:
                 dead.append(k)
-            self.progress("reachable", n + 1, len(self.nodes))
         return dead
 
     def _constructed_witness(self, k: int) -> bool:
@@ -656,7 +664,13 @@ class Checker:
                 low = r & -r
                 readers.setdefault(low.bit_length() - 1, []).append(P)
                 r ^= low
-        pairs = []
+        pairs, contradictory = [], 0
+        lits = {}
+
+        def path_lits(i):
+            if i not in lits:
+                lits[i] = guaranteed(tree, i)
+            return lits[i]
         for k in live:
             w = mask_of(self.model, tree.action(k).writes)
             cands = set()
@@ -664,9 +678,16 @@ class Checker:
                 low = w & -w
                 cands.update(readers.get(low.bit_length() - 1, ()))
                 w ^= low
-            pairs += [(P, k) for P in sorted(cands) if k > P + tree.size[P] - 1]
+            for P in sorted(cands):
+                if k > P + tree.size[P] - 1:
+                    if consistent(path_lits(P) | path_lits(k)):
+                        pairs.append((P, k))
+                    else:
+                        contradictory += 1
         pairs.sort()
-        res.note = "%d option/action pairs, %d need a query" % (len(options) * len(live), len(pairs))
+        res.note = ("%d option/action pairs; %d need a query (the others: P a condition, k left of P, "
+                    "k writes nothing P reads, or the tick cannot reach both: %d)"
+                    % (len(options) * len(live), len(pairs), contradictory))
 
         def build(pair, exact):
             P, k = pair

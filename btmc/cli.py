@@ -48,7 +48,7 @@ def write_output(path: str | None, text: str, mode: str = "w") -> None:
     os.makedirs(directory, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=".btmc-", dir=directory)
     try:
-        with os.fdopen(fd, mode) as fh:
+        with os.fdopen(fd, mode, **({} if "b" in mode else {"encoding": "utf-8"})) as fh:
             fh.write(text)
         umask = os.umask(0)
         os.umask(umask)

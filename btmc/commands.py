@@ -10,15 +10,50 @@ from .model import load
 
 
 def add_model_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("model", metavar="MODEL", help="model file (YAML, docs/model-format.md)")
-    p.add_argument("--max-nodes", type=int, default=backchain.DEFAULT_MAX_NODES, metavar="N",
+    p.add_argument("model", metavar="MODEL", nargs="?", help="model file (YAML, docs/model-format.md)")
+    p.add_argument("--pddl", nargs=2, metavar=("DOMAIN", "PROBLEM"),
+                   help="read the action library from PDDL instead of a model file (docs/pddl.md)")
+    p.add_argument("--mutex", metavar="FILE", help="with --pddl: constraints over ground or lifted atoms")
+    p.add_argument("--distinct", action="store_true",
+                   help="with --pddl: distinct parameters take distinct objects")
+    p.add_argument("--prune", action="store_true",
+                   help="with --pddl: drop ground actions whose precondition contradicts itself or a mutex")
+    p.add_argument("--max-nodes", type=_positive_int, default=backchain.DEFAULT_MAX_NODES, metavar="N",
                    help="stop when backward chaining would build more than N nodes "
                         "(default %(default)s)")
+    p.add_argument("--prune-dead", action="store_true",
+                   help="do not expand literals whose PPA options the tick can never enter (the tree "
+                        "ticks the same; only dead nodes go; docs/design.md)")
+
+
+def _positive_int(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError("%r is not an integer" % text) from None
+    if v < 1:
+        raise argparse.ArgumentTypeError("must be at least 1")
+    return v
+
+
+def load_model(args):
+    """The model of a command line: MODEL, or --pddl DOMAIN PROBLEM."""
+    from .cli import UsageError
+    pddl = getattr(args, "pddl", None)
+    if (args.model is None) == (pddl is None):
+        raise UsageError("btmc %s: give a MODEL file or --pddl DOMAIN PROBLEM (one of them)" % args.command)
+    if pddl is None:
+        if args.mutex or args.distinct or args.prune:
+            raise UsageError("btmc %s: --mutex, --distinct and --prune go with --pddl" % args.command)
+        return load(args.model)
+    from .pddl import load_pddl
+    return load_pddl(pddl[0], pddl[1], args.mutex, distinct=args.distinct, prune=args.prune)
 
 
 def load_tree(args):
-    model = load(args.model)
-    return model, backchain.build(model, max_nodes=args.max_nodes)
+    model = load_model(args)
+    return model, backchain.build(model, max_nodes=args.max_nodes,
+                                  prune_dead=getattr(args, "prune_dead", False))
 
 
 def register(sub) -> None:
@@ -61,17 +96,37 @@ def cmd_tree(args) -> int:
 
 
 def _flat(args, tree) -> int:
-    rows = analysis.flatten(tree)
+    """Section IV-D: the flattened form over the reachable action nodes, and
+    the teleo-reactive check of each row."""
+    from .checks import Checker
+    from .flatten import flatten, teleo_reactive
+    dead = set(Checker(tree).check_reachable())
+    live = [k for k in tree.action_nodes if k not in dead]
+    rows = flatten(tree, live)
+    tr = {r.node: r for r in teleo_reactive(tree, live)}
+    model = tree.model
     if args.format == "json":
-        out = dump_json({"rows": [{"node": r.node, "action": tree.action(r.node).id,
-                                   "success": [str(x) for x in r.success],
-                                   "failure": [str(x) for x in r.failure]} for r in rows]})
+        out = dump_json({"goals": [str(g) for g in model.goals], "dead_nodes": sorted(dead), "rows": [
+            {"node": r.node, "action": tree.action(r.node).id, "success": [str(x) for x in r.success],
+             "failure": [str(x) for x in r.failure], "teleo_reactive": tr[r.node].status,
+             "witness": tr[r.node].witness} for r in rows]})
     else:
-        lines = ["Fallback"]
+        lines = ["Fallback                                   (Section IV-D, Fig. 9; dead nodes left out)",
+                 "    Sequence(%s)  -> Success" % ", ".join(model.label(g) for g in model.goals)]
         for r in rows:
-            conds = [tree.model.label(x) for x in r.success] + \
-                    ["not (%s)" % tree.model.label(x) for x in r.failure]
-            lines.append("    Sequence(%s -> %s)" % (", ".join(conds) or "true", tree.describe(r.node)))
+            conds = ", ".join(model.label(x) for x in r.success) or "true"
+            red = "; must fail: %s" % ", ".join(model.label(x) for x in r.failure) if r.failure else ""
+            lines.append("    Sequence(%s -> %s)%s" % (conds, tree.describe(r.node), red))
+        bad = [r for r in rows if tr[r.node].status == "fails"]
+        lines.append("")
+        lines.append("teleo-reactive check ([10], [11]): does completing each action make a row to its left hold?")
+        for r in rows:
+            t = tr[r.node]
+            lines.append("    %-45s %s" % (tree.describe(r.node), t.status))
+        if bad:
+            lines.append("%d of %d rows do not reach a row to their left: the teleo-reactive progress "
+                         "argument does not apply; Theorem 1's ranking over the backward chained tree "
+                         "(btmc check) is what proves convergence." % (len(bad), len(rows)))
         out = "\n".join(lines) + "\n"
     write_output(None, out)
     return EXIT_OK
@@ -122,6 +177,9 @@ def register_check(sub) -> None:
     p.add_argument("--trace-out", metavar="DIR", help="write every counterexample as a JSON trace into DIR")
     p.add_argument("--fail-on-disturbance", action="store_true",
                    help="exit 1 when a disturbance is not rejected")
+    p.add_argument("--teleo-reactive", choices=("auto", "always", "never"), default="auto",
+                   help="also report the teleo-reactive check of the flattened form (Section IV-D); "
+                        "auto: trees with at most 200 action nodes")
     p.add_argument("--no-progress", action="store_true", help="no progress display on stderr")
     p.set_defaults(func=cmd_check)
 
@@ -156,6 +214,10 @@ def cmd_check(args) -> int:
                      engine_budget=args.engine_budget)
     try:
         report = V.run(tree, opts)
+        if args.teleo_reactive == "always" or (args.teleo_reactive == "auto" and len(tree.action_nodes) <= 200):
+            from .flatten import teleo_reactive
+            live = [k for k in tree.action_nodes if k not in set(report.dead_nodes)]
+            report.teleo = teleo_reactive(tree, live, timeout_ms=int(args.timeout * 1000) if args.timeout else None)
     finally:
         progress.close()
     if args.format == "json":

@@ -56,6 +56,7 @@ class Encoding:
         self.true = z3.BoolVal(True, self.ctx)
         self.false = z3.BoolVal(False, self.ctx)
         self.reads = self._reads()
+        self.shape = tree.shapes()                # equal subtrees share their terms
         self.constraint_masks = [self._vars_mask(c.formula) for c in model.constraints]
         self.domain_terms = [self.formula(c.formula) for c in model.constraints]
         self._succ: dict[int, z3.BoolRef] = {}
@@ -135,12 +136,14 @@ class Encoding:
     # -- exact node terms over s -------------------------------------------
     def status(self, i: int) -> tuple[z3.BoolRef, z3.BoolRef]:
         """``(Success_i(s), Failure_i(s))`` by Table I, built bottom-up once."""
-        if i not in self._succ:
+        sh = self.shape
+        if sh[i] not in self._succ:
             t = self.tree
             for j in range(i + t.size[i] - 1, i - 1, -1):
-                if j not in self._succ:
-                    self._succ[j], self._fail[j] = self.combine(j, lambda c: (self._succ[c], self._fail[c]))
-        return self._succ[i], self._fail[i]
+                if sh[j] not in self._succ:
+                    self._succ[sh[j]], self._fail[sh[j]] = self.combine(
+                        j, lambda c: (self._succ[sh[c]], self._fail[sh[c]]))
+        return self._succ[sh[i]], self._fail[sh[i]]
 
     def combine(self, i: int, child_status, written: int = 0) -> tuple[z3.BoolRef, z3.BoolRef]:
         """Success and Failure of node ``i`` from its children's (Table I)."""
@@ -173,12 +176,13 @@ class Encoding:
 
     def ao(self, i: int = 0) -> z3.BoolRef:
         """``AO`` of the And-Or subtree at node ``i`` (Definition 9) over ``s``."""
-        if i not in self._ao:
+        sh = self.shape
+        if sh[i] not in self._ao:
             t = self.tree
             for j in range(i + t.size[i] - 1, i - 1, -1):
-                if j not in self._ao and t.kind[j] != ACTION:
-                    self._ao[j] = self.combine_ao(j, lambda c: self._ao.get(c))
-        return self._ao[i]
+                if sh[j] not in self._ao and t.kind[j] != ACTION:
+                    self._ao[sh[j]] = self.combine_ao(j, lambda c: self._ao.get(sh[c]))
+        return self._ao[sh[i]]
 
     def combine_ao(self, i: int, child_ao, written: int = 0) -> z3.BoolRef:
         t = self.tree
@@ -193,11 +197,11 @@ class Encoding:
         take, each with a witness assignment of the conditions it reads (a
         bit mask of the true ones).  Constraints that read only conditions
         of the subtree are respected; memoised per node."""
-        if i in self._realizable:
-            return self._realizable[i]
+        if self.shape[i] in self._realizable:
+            return self._realizable[self.shape[i]]
         out = self._compose(i)
         if out is not None:
-            self._realizable[i] = out
+            self._realizable[self.shape[i]] = out
             return out
         succ, fail = self.status(i)
         ao = self.ao(i)
@@ -214,7 +218,7 @@ class Encoding:
             if solver.check(lits) == z3.sat:
                 m = solver.model()
                 out[combo] = sum(1 << b for b in read if z3.is_true(m.eval(self.x[b], model_completion=True)))
-        self._realizable[i] = out
+        self._realizable[self.shape[i]] = out
         return out
 
     def _compose(self, i: int):
@@ -265,24 +269,27 @@ class Encoding:
         AO) as fresh Booleans, except what the structure fixes (a PPA
         succeeds iff its condition holds, an option never succeeds), limited
         to the combinations the subtree can realise; that limit is
-        ``self.side[i]``.  Memoised: every view shares it."""
-        if i in self._abstraction:
-            return self._abstraction[i]
+        ``self.side[shape]``.  Memoised per subtree shape: every view, and
+        every copy of the same subtree, shares it (equal subtrees have equal
+        statuses in every state)."""
+        sh = self.shape[i]
+        if sh in self._abstraction:
+            return self._abstraction[sh]
         t = self.tree
         k = t.kind[i]
         last = i + t.size[i] - 1
         if k == FALLBACK and t.literal(i) is not None:
             s = self.var(t.cond[i], 0, bool(t.positive[i]))
-            f = _and([self.var(t.cond[i], 0, not t.positive[i]), self.free("F", i)], self)
+            f = _and([self.var(t.cond[i], 0, not t.positive[i]), self.free("F", sh)], self)
         elif k == SEQUENCE and t.kind[last] == ACTION and t.parent[last] == i:
-            s, f = self.false, self.free("F", i)
+            s, f = self.false, self.free("F", sh)
         else:
-            s, f = self.free("S", i), self.free("F", i)
-        a = self.free("A", i)
+            s, f = self.free("S", sh), self.free("F", sh)
+        a = self.free("A", sh)
         combos = self.realizable(i)
-        self.side[i] = _or([_and([x if v else _not(x, self) for x, v in zip((s, f, a), combo)], self)
-                            for combo in combos], self)
-        self._abstraction[i] = (s, f, a)
+        self.side[sh] = _or([_and([x if v else _not(x, self) for x, v in zip((s, f, a), combo)], self)
+                             for combo in combos], self)
+        self._abstraction[sh] = (s, f, a)
         return s, f, a
 
     def free(self, *key) -> z3.BoolRef:
@@ -358,7 +365,8 @@ class View:
     def side(self) -> list[z3.BoolRef]:
         """The realisability facts of the abstracted nodes (true facts: every
         state satisfies them, so adding them keeps the query sound)."""
-        return [self.enc.side[i] for i in self.abstracted if i in self.enc.side]
+        shapes = {self.enc.shape[i] for i in self.abstracted}
+        return [self.enc.side[sh] for sh in shapes if sh in self.enc.side]
 
     # -- statuses -----------------------------------------------------------
     def status(self, i: int, primed: bool) -> tuple[z3.BoolRef, z3.BoolRef]:
@@ -410,7 +418,8 @@ class View:
         enc, t = self.enc, self.tree
         others = self.written | self.leaf_vars | _or_all(enc.constraint_masks)
         total, shared = 0, 0
-        for i in self.abstracted:
+        reps = {enc.shape[i]: i for i in self.abstracted}   # equal subtrees take equal witnesses
+        for i in reps.values():
             shared |= total & enc.reads[i]
             total |= enc.reads[i]
         out = []
@@ -428,13 +437,14 @@ class View:
         model makes true)."""
         enc, t = self.enc, self.tree
         for i in self.independent():
+            sh = enc.shape[i]
             if t.kind[i] == FALLBACK and t.cond[i] >= 0:
                 sv = bool(s >> t.cond[i] & 1) == bool(t.positive[i])
-                combo = (sv, not sv and "#F%d" % i in true, "#A%d" % i in true)
+                combo = (sv, not sv and "#F%d" % sh in true, "#A%d" % sh in true)
             elif enc.abstraction(i)[0] is enc.false:
-                combo = (False, "#F%d" % i in true, "#A%d" % i in true)
+                combo = (False, "#F%d" % sh in true, "#A%d" % sh in true)
             else:
-                combo = ("#S%d" % i in true, "#F%d" % i in true, "#A%d" % i in true)
+                combo = ("#S%d" % sh in true, "#F%d" % sh in true, "#A%d" % sh in true)
             bits = enc.realizable(i).get(combo)
             if bits is not None:
                 s = (s & ~enc.reads[i]) | bits

@@ -29,7 +29,6 @@ from dataclasses import dataclass, field
 import numpy as np
 import z3
 
-from .analysis import ao_formula
 from .encode import Encoding
 from .errors import InternalError
 from .formula import And, Const, Iff, Implies, Not, Or, Var, conj, fold
@@ -60,8 +59,12 @@ class Convergence:
 # numpy tables
 # ---------------------------------------------------------------------------
 
-def formula_table(model, f, states: np.ndarray) -> np.ndarray:
-    """``f`` evaluated on every state of ``states`` (int64 bit masks)."""
+def formula_table(model, f, states: np.ndarray, chunk: int = 1 << 16) -> np.ndarray:
+    """``f`` evaluated on every state of ``states`` (int64 bit masks), a chunk
+    of states at a time (the fold keeps one array per sub-formula)."""
+    if states.size > chunk:
+        return np.concatenate([formula_table(model, f, states[lo:lo + chunk], chunk)
+                               for lo in range(0, states.size, chunk)])
     idx = model.index
 
     def combine(node, k):
@@ -82,6 +85,43 @@ def formula_table(model, f, states: np.ndarray) -> np.ndarray:
     return fold(f, combine)
 
 
+def ao_table(tree: Tree, states: np.ndarray) -> np.ndarray:
+    """``AO`` (Definition 9) on every state, bottom-up over the distinct
+    subtree shapes (:meth:`Tree.shapes`), a chunk of states at a time."""
+    out = np.empty(states.shape, dtype=bool)
+    chunk = 1 << 16
+    for lo in range(0, states.size, chunk):
+        out[lo:lo + chunk] = _ao_chunk(tree, states[lo:lo + chunk])
+    return out
+
+
+def _ao_chunk(tree: Tree, states: np.ndarray) -> np.ndarray:
+    shapes = tree.shapes()
+    memo: dict[int, np.ndarray] = {}
+    for i in _shape_order(tree):
+        k = tree.kind[i]
+        if k == CONDITION:
+            memo[shapes[i]] = ((states >> tree.cond[i]) & 1).astype(bool) == bool(tree.positive[i])
+        elif k != ACTION:
+            kids = [memo[shapes[c]] for c in tree.children(i) if tree.kind[c] != ACTION]
+            if k == SEQUENCE:
+                memo[shapes[i]] = np.logical_and.reduce(kids) if kids else np.ones(states.shape, dtype=bool)
+            else:
+                memo[shapes[i]] = np.logical_or.reduce(kids) if kids else np.zeros(states.shape, dtype=bool)
+    return memo[shapes[0]]
+
+
+def _shape_order(tree: Tree) -> list[int]:
+    """One node per distinct shape, children's shapes before their parents'."""
+    shapes = tree.shapes()
+    seen, order = set(), []
+    for i in range(len(tree) - 1, -1, -1):
+        if shapes[i] not in seen:
+            seen.add(shapes[i])
+            order.append(i)
+    return order
+
+
 def select_table(tree: Tree, states: np.ndarray) -> np.ndarray:
     """The tick on every state: the selected action node, or -1 (S0) / -2 (F0)."""
     out = np.empty(states.shape, dtype=np.int32)
@@ -92,29 +132,33 @@ def select_table(tree: Tree, states: np.ndarray) -> np.ndarray:
 
 
 def _select_chunk(tree: Tree, states: np.ndarray) -> np.ndarray:
+    """Status of every distinct subtree shape on ``states``, with the running
+    action as an offset from the subtree's root (equal subtrees number their
+    nodes alike)."""
     SUCC, FAIL, RUN = 0, 1, 2
-    pending: dict[int, tuple[np.ndarray, np.ndarray]] = {}
-    for i in range(len(tree) - 1, -1, -1):
+    shapes = tree.shapes()
+    memo: dict[int, tuple[np.ndarray, np.ndarray | None]] = {}
+    for i in _shape_order(tree):
         k = tree.kind[i]
         if k == CONDITION:
             v = ((states >> tree.cond[i]) & 1).astype(bool) == bool(tree.positive[i])
-            pending[i] = (np.where(v, SUCC, FAIL).astype(np.int8), None)
+            memo[shapes[i]] = (np.where(v, SUCC, FAIL).astype(np.int8), None)
         elif k == ACTION:
-            pending[i] = (np.full(states.shape, RUN, dtype=np.int8), np.full(states.shape, i, dtype=np.int32))
+            memo[shapes[i]] = (np.full(states.shape, RUN, dtype=np.int8), np.zeros(states.shape, dtype=np.int32))
         else:
             go_on = SUCC if k == SEQUENCE else FAIL
             status = np.full(states.shape, go_on, dtype=np.int8)
             run = np.full(states.shape, -1, dtype=np.int32)
             open_ = np.ones(states.shape, dtype=bool)
             for c in tree.children(i):
-                cs, cr = pending.pop(c)
+                cs, cr = memo[shapes[c]]
                 decide = open_ & (cs != go_on)
                 status[decide] = cs[decide]
                 if cr is not None:
-                    run[decide] = cr[decide]
+                    run[decide] = cr[decide] + (c - i)
                 open_ &= ~decide
-            pending[i] = (status, run)
-    status, run = pending[0]
+            memo[shapes[i]] = (status, run)
+    status, run = memo[shapes[0]]
     return np.where(status == RUN, run, np.where(status == SUCC, S0_CODE, F0_CODE)).astype(np.int32)
 
 
@@ -134,9 +178,11 @@ class PairGraph:
         model = tree.model
         self.n = n = len(model.conditions)
         states = np.arange(1 << n, dtype=np.int64)
-        self.dom = formula_table(model, model.domain, states)
+        self.dom = np.ones(states.shape, dtype=bool)
+        for c in model.constraints:
+            self.dom &= formula_table(model, c.formula, states)
         self.sel = select_table(tree, states)
-        self.ao = formula_table(model, ao_formula(tree), states) & self.dom
+        self.ao = ao_table(tree, states) & self.dom
         self.s0 = (self.sel == S0_CODE) & self.dom
         tau = np.ones(len(tree), dtype=np.int64)
         for k in tree.action_nodes:

@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 import yaml
 
 from .errors import InputError
-from .formula import IDENT, RESERVED, Formula, FormulaError, Lit, conj, id_problem, parse, parse_literal
+from .formula import Formula, FormulaError, Lit, conj, id_problem, parse, parse_literal
 
 FORMAT_VERSION = 1
 MAX_FILE_BYTES = 64 * 1024 * 1024   # larger files are refused before they are parsed
@@ -129,31 +129,23 @@ class Model:
 # Errors
 # ---------------------------------------------------------------------------
 
-_KEY_LIMIT = 80
+# YAML's line breaks (libyaml counts each of these as one line, so btmc does too)
+_BREAKS_TEXT = re.compile("\r\n|[\r\n\x85\u2028\u2029]")
+_BREAKS_BYTES = re.compile(b"\r\n|[\r\n]|\xc2\x85|\xe2\x80[\xa8\xa9]")
+
+
+def _line_of(data: bytes, offset: int) -> int:
+    """The 1-based line of byte ``offset``."""
+    return len(_BREAKS_BYTES.findall(data, 0, offset)) + 1
+
+
 _ID_MAPS = ("conditions", "actions", "disturbances")    # mappings whose keys are ids
-_LINE_BREAKS = re.compile("[\r\n\x0b\x0c\x1c\x1d\x1e\x85\u2028\u2029]")
-
-
-def _clean_key(key: str) -> str:
-    """``key`` as it may appear between the quotes of ``key '...'``: printable,
-    no quote, no backslash, at most :data:`_KEY_LIMIT` characters."""
-    out = []
-    for ch in key:
-        if ch.isprintable() and ch not in "'\\":
-            out.append(ch)
-        else:
-            code = ord(ch)
-            out.append("\\x%02x" % code if code < 0x100 else
-                       "\\u%04x" % code if code < 0x10000 else "\\U%08x" % code)
-    text = "".join(out)
-    return text if len(text) <= _KEY_LIMIT else text[:_KEY_LIMIT - 3] + "..."
 
 
 def _error(path: str, line: int, key: str, message: str) -> InputError:
     """The one InputError constructor of the loader: the printed form is always
     exactly one line ``FILE:LINE: key 'KEY': message`` with LINE >= 1."""
-    message = _LINE_BREAKS.sub(" ", message)
-    return InputError(path, max(1, int(line)), _clean_key(key) or "<file>", message)
+    return InputError(path, line, key, message)
 
 
 # ---------------------------------------------------------------------------
@@ -245,6 +237,12 @@ class _Reader:
             return None
         return " ".join(raw.split())                    # a multi-line plain scalar folds
 
+    def label(self, node, key: str, what: str = "a string") -> str:
+        """Human text (a name, a label, a description), stripped.  Any Unicode
+        is kept, control characters too: every output escapes what it must
+        (tests/test_export_cli.py)."""
+        return self.text(node, key, what).strip()
+
     def kind(self, node) -> str:
         """What ``node`` is, for a message: a mapping, a list, nothing, or its text."""
         if isinstance(node, yaml.ScalarNode) and node.style in (None, ""):
@@ -335,26 +333,26 @@ def _read(path: str) -> tuple[bytes, str]:
         raise _error(path, 1, "<file>", "the file is UTF-16 or UTF-32 text: save it as UTF-8")
     nul = data.find(b"\x00")
     if nul >= 0:
-        raise _error(path, data.count(b"\n", 0, nul) + 1, "<file>",
+        raise _error(path, _line_of(data, nul), "<file>",
                      "binary data (a NUL byte at byte %d): a model is a YAML text file" % nul)
     try:
         text = data.decode("utf-8")
     except UnicodeDecodeError as exc:
-        line = data.count(b"\n", 0, exc.start) + 1
-        column = exc.start - (data.rfind(b"\n", 0, exc.start) + 1) + 1
+        line = _line_of(data, exc.start)
+        column = exc.start - max(data.rfind(b"\n", 0, exc.start), data.rfind(b"\r", 0, exc.start))
         raise _error(path, line, "<file>", "not UTF-8 text: byte 0x%02x at column %d cannot be "
                      "decoded; save the file as UTF-8" % (data[exc.start], column)) from None
     return data, text
 
 
 def _yaml_error(path: str, data: bytes, text: str, exc: yaml.YAMLError) -> InputError:
-    last_line = text.count("\n") + 1      # the empty line after a final newline counts (editors show it)
+    last_line = len(_BREAKS_TEXT.findall(text)) + 1     # the empty line after a final newline counts
     if isinstance(exc, yaml.reader.ReaderError):        # a character YAML does not allow
         position = getattr(exc, "position", 0) or 0
         if _Loader is yaml.SafeLoader:                   # pure Python: a character offset
-            line = text.count("\n", 0, position) + 1
+            line = len(_BREAKS_TEXT.findall(text, 0, position)) + 1
         else:                                            # libyaml: a byte offset in the UTF-8 text
-            line = data.count(b"\n", 0, position) + 1
+            line = _line_of(data, position)
         ch = exc.character
         code = ord(ch) if isinstance(ch, str) else int(ch or 0)
         return _error(path, min(line, last_line), "<file>",
@@ -369,7 +367,7 @@ def _yaml_error(path: str, data: bytes, text: str, exc: yaml.YAMLError) -> Input
     if context:
         message += " (%s%s)" % (context, " that starts at line %d" % (cmark.line + 1)
                                 if cmark is not None and cmark.line + 1 != line else "")
-    lines = text.splitlines()
+    lines = _BREAKS_TEXT.split(text)
     source = lines[line - 1] if 0 < line <= len(lines) else ""
     if "tag" in message or "anchor" in message or re.search(r"(^|:\s|-\s|[\[{,])\s*!", source):
         message += "; note: YAML reads an unquoted ! as a tag, so quote negated literals " \
@@ -556,21 +554,21 @@ def _load(path: str) -> Model:
                "version); is this a btmc model file?" % FORMAT_VERSION)
     for k, (knode, _) in top.items():
         if k not in TOP_KEYS:
-            r.fail(knode, k, "unknown key%s (expected one of: %s)" % (_did_you_mean(k, TOP_KEYS),
+            r.fail(knode, k or "<empty key>", "unknown key%s (expected one of: %s)" % (_did_you_mean(k, TOP_KEYS),
                                                                       ", ".join(TOP_KEYS)))
     for k in ("name", "conditions", "goals", "actions"):
         if k not in top:
             r.fail(root, k, "required key missing: a model needs btmc, name, conditions, goals "
                    "and actions (docs/model-format.md)")
     lines = {k: knode.start_mark.line + 1 for k, (knode, _) in top.items()}
-    name = r.text(top["name"][1], "name").strip()
+    name = r.label(top["name"][1], "name")
     if not name:
         r.fail(top["name"][1], "name", "must be a non-empty string")
     description = ""
     if "description" in top:
         dnode = top["description"][1]
         if not (isinstance(dnode, yaml.ScalarNode) and dnode.tag == _NULL):
-            description = r.text(dnode, "description").strip()
+            description = r.label(dnode, "description")
 
     conditions = _conditions(r, top["conditions"][1], lines)
     constraints = _constraints(r, top.get("constraints", (None, None))[1], conditions)
@@ -598,7 +596,7 @@ def _conditions(r: _Reader, node, lines) -> dict[str, str]:
         key = "conditions." + cid
         _check_id(r, knode, key, cid)
         label = cid if (isinstance(vnode, yaml.ScalarNode) and vnode.tag == _NULL) \
-            else r.text(vnode, key, "a label (a string)").strip() or cid
+            else r.label(vnode, key, what="a label (a string)") or cid
         out[cid] = label
         lines[key] = knode.start_mark.line + 1
     return out
@@ -642,7 +640,7 @@ def _actions(r: _Reader, node, conditions, lines) -> tuple[Action, ...]:
         label = aid
         if "label" in fields and not (isinstance(fields["label"][1], yaml.ScalarNode)
                                       and fields["label"][1].tag == _NULL):
-            label = r.text(fields["label"][1], key + ".label").strip() or aid
+            label = r.label(fields["label"][1], key + ".label") or aid
         pre = r.literals(fields["pre"][1], key + ".pre", conditions) if "pre" in fields else ()
         post = r.literals(fields["post"][1], key + ".post", conditions, allow_empty=False)
         effects = r.literals(fields["effects"][1], key + ".effects", conditions) \

@@ -10,6 +10,7 @@ from .analysis import AndOrTree, acc_table
 from .tree import ACTION, CONDITION, FALLBACK, SEQUENCE, Tree
 
 SYMBOLS = {SEQUENCE: "[->]", FALLBACK: "[?]", CONDITION: "( )", ACTION: "[ ]"}
+LIST_LIMIT = 10            # longer lists are cut in text output (JSON has everything)
 
 
 def table(headers: list[str], rows: list[list[str]]) -> str:
@@ -106,8 +107,10 @@ def check_text(report) -> str:
     lines.append(table(["check", "status", "where"], rows))
     lines.append("")
     dead = report.dead_nodes
-    lines.append("dead action nodes (never selected in D): %s"
-                 % (", ".join(tree.describe(k) for k in dead) if dead else "none"))
+    shown = ", ".join(tree.describe(k) for k in dead[:LIST_LIMIT])
+    if len(dead) > LIST_LIMIT:
+        shown += ", ... (%d in all; --json lists them)" % len(dead)
+    lines.append("dead action nodes (never selected in D): %s" % (shown if dead else "none"))
     if report.disturbances:
         lines.append("disturbances: " + ", ".join("%s %s" % (k, v["status"]) for k, v in report.disturbances.items()))
     conv = report.convergence
@@ -118,8 +121,18 @@ def check_text(report) -> str:
         if conv.roa_examples:
             lines.append("  converging from outside S0^AO, e.g.: " +
                          "; ".join("{%s}" % ", ".join(s) for s in conv.roa_examples[:3]))
-    for note in recursion_notes(tree):
+    if getattr(report, "teleo", None):
+        bad = [r.node for r in report.teleo if r.status == "fails"]
+        lines.append("teleo-reactive ([10], [11], flattened form): %s" % (
+            "every action reaches a row to its left" if not bad else
+            "%d of %d actions do not reach a row to their left (%s): that argument does not apply here"
+            % (len(bad), len(report.teleo), ", ".join("node %d" % k for k in bad))))
+    notes = recursion_notes(tree)
+    for note in notes[:LIST_LIMIT]:
         lines.append("note: " + note)
+    if len(notes) > LIST_LIMIT:
+        lines.append("note: ... %d literals in all stay conditions because an ancestor PPA achieves them "
+                     "(--json: recursion)" % len(notes))
     failures = [(cid, f) for cid in CHECK_IDS for f in report.checks[cid].failures]
     if failures:
         lines.append("")

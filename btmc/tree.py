@@ -47,6 +47,7 @@ class Tree:
         self.recursion: list[RecursionStop] = []
         self._conds = list(model.conditions)
         self._children: dict[int, list[int]] = {}
+        self._shapes: list[int] | None = None
 
     # -- construction --------------------------------------------------
     def add(self, kind: int, parent: int, lit: Lit | None = None, action: int = -1) -> int:
@@ -136,6 +137,23 @@ class Tree:
         return {"root": 0, "nodes": [self.node_json(i) for i in range(len(self))],
                 "recursion": [{"node": r.node, "literal": str(r.literal), "ppa_path": list(r.ppa_path)}
                               for r in self.recursion]}
+
+    def shapes(self) -> list[int]:
+        """A structural id per node: two nodes have the same id exactly when
+        their subtrees are identical (same kinds, literals, actions, in the
+        same order).  Backward chained trees repeat subtrees a lot, and any
+        function of a subtree alone (its status on a set of states, its Z3
+        terms, its realisable combinations) needs computing once per shape.
+        Node numbers inside equal subtrees differ by the same offset."""
+        if self._shapes is None:
+            intern: dict[tuple, int] = {}
+            shapes = [0] * len(self)
+            for i in range(len(self) - 1, -1, -1):
+                key = (self.kind[i], self.cond[i], self.positive[i], self.act[i],
+                       tuple(shapes[c] for c in self.children(i)))
+                shapes[i] = intern.setdefault(key, len(intern))
+            self._shapes = shapes
+        return self._shapes
 
     @property
     def sum_tau(self) -> int:

@@ -49,6 +49,7 @@ class Report:
     disturbances: dict[str, dict]
     stats: dict = field(default_factory=dict)
     seconds: float = 0.0
+    teleo: list | None = None         # teleo-reactive rows (btmc.flatten), when asked for
 
     @property
     def verdict(self) -> str:
@@ -73,6 +74,10 @@ class Report:
             "roa_examples": conv.roa_examples if conv else [],
             "recursion": [{"node": r.node, "literal": str(r.literal), "ppa_path": list(r.ppa_path)}
                           for r in t.recursion],
+            "teleo_reactive": None if self.teleo is None else {
+                "holds": [r.node for r in self.teleo if r.status == "holds"],
+                "fails": [r.node for r in self.teleo if r.status == "fails"],
+                "unknown": [r.node for r in self.teleo if r.status == "unknown"]},
             "stats": self.stats, "seconds": round(self.seconds, 3),
         }
 

@@ -70,3 +70,29 @@ def test_and_or_tree_structure(capsys):
     assert data["nodes"][0] == {"id": 0, "kind": "and", "label": "AND", "children": [1, 5], "bt_node": 0}
     assert all(n["kind"] != "action" for n in data["nodes"])
     assert parse(data["formula"]) is not None
+
+
+def test_flattened_form_selects_like_the_tree_on_every_state():
+    """Section IV-D: Fallback(Sequence(G), Sequence(C_i, A_i)...) with C_i the
+    green literals and the negated red ones picks the tree's action."""
+    from btmc.flatten import flatten
+    from btmc.semantics import Semantics
+    for name in ("mobile_manipulator", "door_dashed", "door_dotted", "fire_alarm"):
+        tree = tree_of(name)
+        sem = Semantics(tree)
+        rows = flatten(tree)
+        for s in sem.domain_states():
+            status, k = sem.select(s)
+            if all(sem.holds(g, s) for g in tree.model.goals):
+                assert status == "success"
+                continue
+            first = next((r.node for r in rows if all(sem.holds(l, s) for l in r.condition)), None)
+            assert first == k, (name, sem.true_conditions(s))
+
+
+def test_teleo_reactive_report_mobile_manipulator():
+    from btmc.flatten import teleo_reactive
+    tree = tree_of("mobile_manipulator")
+    rows = {r.node: r.status for r in teleo_reactive(tree)}
+    assert rows[23] == "holds" and rows[31] == "holds"    # placing / paying reaches the goal row
+    assert rows[5] == "fails" and rows[16] == "fails"     # progress runs left to right here

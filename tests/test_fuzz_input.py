@@ -23,12 +23,14 @@ property::
 
 from __future__ import annotations
 
+import atexit
 import contextlib
 import glob
 import io
 import itertools
 import os
 import re
+import shutil
 import tempfile
 
 import yaml
@@ -185,7 +187,9 @@ SEEDS = sorted(glob.glob(os.path.join(ROOT, "models", "*.yaml"))
                + glob.glob(os.path.join(HERE, "corpus", "valid", "*.yaml")))
 SEED_BYTES = {os.path.relpath(p, ROOT): open(p, "rb").read() for p in SEEDS}
 WORK = tempfile.mkdtemp(prefix="btmc-fuzz-")
+atexit.register(shutil.rmtree, WORK, True)
 LINE = re.compile(r"^(?P<path>.*):(?P<line>\d+): key '(?P<key>[^']*)': (?P<message>.+)$")
+YAML_BREAKS = re.compile(rb"\r\n|[\r\n]|\xc2\x85|\xe2\x80[\xa8\xa9]")      # what libyaml counts as lines
 
 WEIRD_VALUES = ["", "~", "[]", "{}", "0", "-1", "1.5", "true", "no", "'1'", "1" * 40, "0x10", "0b1", "1:30",
                 "010", "1e400", "!x", "'!x'", "!", "! a", "[a, b]", "{a: b}", "[[a]]", "größe", "🤖",
@@ -194,7 +198,8 @@ WEIRD_VALUES = ["", "~", "[]", "{}", "0", "-1", "1.5", "true", "no", "'1'", "1" 
                 "<<", "? complex", "- item", "\"\\u0000\"", "\"\\x07\"", "'it''s'", "null", ".nan", "-.inf",
                 "2001-12-14", "[a, *nowhere]", "9" * 5000, "0x" + "f" * 4000, "0b" + "1" * 20000]
 YAML_TOKENS = [": ", "- ", "[", "]", "{", "}", "'", '"', "!", "&a ", "*a", "<<: ", "\t", "# ", "---\n", "...\n",
-               "? ", "|", ">", ",", "\n", "  ", "\r", "\x00", "\x07", "\xff", "\ufeff", "%YAML 1.1\n", "@", "`"]
+               "? ", "|", ">", ",", "\n", "  ", "\r", "\x00", "\x07", "\xff", "\ufeff", "%YAML 1.1\n", "@", "`",
+               "\x85", "\u2028", "\r\n"]
 
 
 def _text_lines(data: bytes) -> list[bytes]:
@@ -288,7 +293,7 @@ def check_load(path: str, data: bytes):
         model = load(path)
     except InputError as exc:
         assert exc.path == path
-        assert 1 <= exc.line <= data.count(b"\n") + 1, (exc.line, str(exc))
+        assert 1 <= exc.line <= len(YAML_BREAKS.findall(data)) + 1, (exc.line, str(exc))
         assert exc.key and exc.message, str(exc)
         text = str(exc)
         assert "\n" not in text and "\r" not in text, repr(text)

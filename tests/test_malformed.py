@@ -28,7 +28,7 @@ import pytest
 
 from btmc import cli
 from btmc.errors import InputError
-from btmc.formula import (MAX_DEPTH, And, FormulaError, Iff, Lit, Not, Var, compile_python,
+from btmc.formula import (MAX_DEPTH, And, FormulaError, Iff, Lit, Not, Or, Var, compile_python,
                           evaluate, parse, to_text)
 from btmc.model import MAX_DURATION, MAX_FILE_BYTES, MAX_YAML_VALUES, load
 
@@ -68,6 +68,9 @@ EXPECTED = {
     'binary_png.yaml': (3, '<file>', 'binary data (a NUL byte at byte 8)'),
     'invalid_utf8.yaml': (4, '<file>', 'not UTF-8 text: byte 0xf6 at column 8'),
     'utf16_bom.yaml': (1, '<file>', 'UTF-16 or UTF-32'),
+    'cr_line_ends.yaml': (13, 'actions.get_a.pre', "unknown condition 'd'"),
+    'cr_line_ends_yaml_error.yaml': (10, '<file>', "did not find expected ',' or ']'"),
+    'unicode_line_separator.yaml': (13, 'actions.get_a.pre', "unknown condition 'x'"),
     'truncated_mid_flow.yaml': (9, '<file>', 'not valid YAML: did not find expected node content'),
     'truncated_mid_quote.yaml': (15, '<file>',
         'found unexpected end of stream (while scanning a quoted scalar)'),
@@ -153,6 +156,7 @@ EXPECTED = {
     'literal_double_negation.yaml': (13, 'actions.get_a.pre', "'!!b' is not a literal (no double negation"),
     'literal_empty.yaml': (13, 'actions.get_a.pre', 'empty literal'),
     'literal_unsupported_tag.yaml': (13, 'actions.get_a.pre', "unsupported YAML tag '!mytag'"),
+    'top_empty_key.yaml': (24, '<empty key>', 'unknown key (expected one of'),
     'unknown_in_pre.yaml': (13, 'actions.get_a.pre', "unknown condition 'd': declare it under conditions"),
     'unknown_in_post.yaml': (14, 'actions.get_a.post', "unknown condition 'd'"),
     'unknown_in_effects.yaml': (15, 'actions.get_a.effects', "unknown condition 'd'"),
@@ -326,36 +330,45 @@ def _constraint(formula: str) -> str:
 
 
 _CONJ = " & ".join(["a"] * 5000)                      # 5,000 conjuncts, 4,999 operators
+_CONDITIONS = "conditions:\n  a: A\n  b: B\n  c: C\n"
+
+
+def _too_deep(column: int) -> str:
+    return "formula nested more than %d levels deep at column %d" % (MAX_DEPTH, column)
+
 
 # name -> (file content, line, key, fragment)
 GENERATED = {
-    "yaml_100k_brackets": (_sub("conditions:\n  a: A\n  b: B\n  c: C\n", "conditions: " + "[" * 100_000 + "\n"),
-                           3, "<file>", "not valid YAML: exceeded maximum nesting depth"),
-    "yaml_100k_braces": (_sub("conditions:\n  a: A\n  b: B\n  c: C\n", "conditions: " + "{a: " * 100_000 + "\n"),
-                         3, "<file>", "not valid YAML: exceeded maximum nesting depth"),
+    "yaml_100k_brackets": (_sub(_CONDITIONS, "conditions: " + "[" * 100_000 + "\n"), 3, "<file>",
+                           "not valid YAML: exceeded maximum nesting depth"),
+    "yaml_100k_braces": (_sub(_CONDITIONS, "conditions: " + "{a: " * 100_000 + "\n"), 3, "<file>",
+                         "not valid YAML: exceeded maximum nesting depth"),
     "formula_100k_parentheses": (_constraint("(" * 100_000 + "a" + ")" * 100_000), 8, "constraints",
-                                 "formula nested more than %d levels deep at column %d" % (MAX_DEPTH, MAX_DEPTH + 1)),
-    "formula_100k_negations": (_constraint("!" * 100_000 + "a"), 8, "constraints",
-                               "nested more than %d levels deep at column %d" % (MAX_DEPTH, MAX_DEPTH + 1)),
+                                 _too_deep(MAX_DEPTH + 1)),
+    "formula_100k_negations": (_constraint("!" * 100_000 + "a"), 8, "constraints", _too_deep(MAX_DEPTH + 1)),
     "formula_100k_unquoted_negations": (_sub("    when: b & !a", "    when: " + "!" * 100_000 + "a"), 22,
-                                        "disturbances.lose_b.when", "nested more than %d levels deep" % MAX_DEPTH),
+                                        "disturbances.lose_b.when", _too_deep(MAX_DEPTH + 1)),
+    # right-associative: the 5001st pending -> is refused
     "formula_6000_implications": (_constraint(" -> ".join(["a"] * 6000)), 8, "constraints",
-                                  "nested more than %d levels deep at column %d" % (MAX_DEPTH, 5 * MAX_DEPTH + 3)),
+                                  _too_deep(5 * MAX_DEPTH + 3)),
+    # left-associative: the 5000th <-> makes the tree 5001 deep
     "formula_6000_equivalences": (_constraint(" <-> ".join(["a"] * 6000)), 8, "constraints",
-                                  "nested more than %d levels deep at column %d" % (MAX_DEPTH, 6 * (MAX_DEPTH - 1) + 3)),
+                                  _too_deep(6 * (MAX_DEPTH - 1) + 3)),
     "formula_5000_conjuncts_dangling": (_constraint(_CONJ + " & "), 8, "constraints",
-                                        "formula ends at column %d where a condition is expected" % (len(_CONJ) + 3)),
+                                        "formula ends at column %d where a condition is expected"
+                                        % (len(_CONJ) + 3)),
     "formula_5000_conjuncts_then_paren": (_constraint(_CONJ + " & )"), 8, "constraints",
-                                          "expected a condition, true, false, '!' or '(' at column %d, got ')'"
-                                          % (len(_CONJ) + 4)),
+                                          "expected a condition, true, false, '!' or '(' at column %d, "
+                                          "got ')'" % (len(_CONJ) + 4)),
     "formula_5000_conjuncts_unknown_last": (_constraint(_CONJ + " | zz"), 8, "constraints",
                                             "unknown condition 'zz' at column %d" % (len(_CONJ) + 4)),
-    "formula_3000_operators_unbalanced": (_constraint(" | ".join("(a & !b)" for _ in range(1000)) + ")"), 8,
-                                          "constraints", "unbalanced ')' at column %d" % (1000 * 11 - 3 + 1)),
-    # big ones are built when their test runs
+    # 3,000 operators (1,000 each of &, ! and |), then one ')' too many
+    "formula_3000_operators_unbalanced": (_constraint(" | ".join(["(a & !b)"] * 1000) + ")"), 8,
+                                          "constraints", "unbalanced ')' at column %d" % (1000 * 11 - 2)),
+    # the big ones are built when their test runs
     "garbage_10mb_printable": (lambda: "".join(random.Random(8).choices("ab:[]{}- \n,#!&*|>'\"", k=10 << 20)),
                                None, "<file>", "not valid YAML"),
-    "garbage_10mb_bytes": (lambda: random.Random(9).randbytes(10 << 20), None, "<file>", ""),
+    "garbage_10mb_bytes": (lambda: random.Random(9).randbytes(10 << 20), None, "<file>", "binary data"),
     "values_10mb": (lambda: BASE + "simulation: [" + "x, " * (3 << 20) + "x]\n", 24, "<file>",
                     "more than %d YAML values" % MAX_YAML_VALUES),
     "key_10mb": (lambda: BASE + "? " + "k" * (10 << 20) + "\n: 1\n", 24, "k" * 77 + "...", "unknown key"),
@@ -376,7 +389,8 @@ def test_generated(capsys, tmp_path, name):
         m = LINE.match(err.rstrip("\n"))
         assert m, err
         line = int(m.group("line"))
-        assert 1 <= line <= content.count(b"\n" if isinstance(content, bytes) else "\n") + 1
+        data = content if isinstance(content, bytes) else content.encode("utf-8")
+        assert 1 <= line <= len(re.findall(rb"\r\n|[\r\n]|\xc2\x85|\xe2\x80[\xa8\xa9]", data)) + 1
     assert_one_error(path, rc, out, err, line, key, fragment)
     assert elapsed < 5, "%s took %.1f s" % (name, elapsed)
 
@@ -418,6 +432,15 @@ def test_unreadable_path(capsys, tmp_path, what):
     assert_one_error(path, *run_in_process(capsys, path), 1, "<file>", "cannot read the file")
 
 
+def test_file_name_with_a_newline_stays_one_line(capsys, tmp_path):
+    path = str(tmp_path / "two\nlines.yaml")
+    open(path, "w").close()
+    rc, out, err = run_in_process(capsys, path)
+    assert (rc, out) == (2, "")
+    assert err == path.replace("\n", "\\n") + ":1: key '<file>': empty file: a model needs at least the keys " \
+        "btmc, name, conditions, goals and actions (docs/model-format.md)\n"
+
+
 # ---------------------------------------------------------------------------
 # Valid inputs that must load (and regressions of misread ones)
 # ---------------------------------------------------------------------------
@@ -429,7 +452,8 @@ def _when(m):
 VALID_CHECKS = {
     "base.yaml": lambda m: (m.name, [a.id for a in m.actions]) == ("corpus-base", ["get_a", "get_b"]),
     # `! b & c` used to load as `b & c`: YAML's non-specific tag `!` swallowed the negation
-    "regress_bang_space_formula.yaml": lambda m: (m.disturbances[0].when_text, _when(m)) == ("! b & c", "!b & c"),
+    "regress_bang_space_formula.yaml": lambda m: (m.disturbances[0].when_text, _when(m))
+    == ("! b & c", "!b & c"),
     # `!!!b -> c` used to load as the empty formula '' (a YAML tag `!!!b`)
     "regress_bang_tag_chain.yaml": lambda m: _when(m) == "!!!b -> c",
     # `label:` (null) used to give the label '' instead of the id
@@ -537,16 +561,16 @@ def test_deep_formulas_evaluate_without_recursion(depth):
         f = Not(f) if i % 2 else Iff(f, Var("b"))
     text = to_text(f)
     g = parse(text, {"a", "b"})
+    chain = []                                    # the nodes from the root down to the `a` leaf
+    node = g
+    while not isinstance(node, Var):
+        chain.append(node)
+        node = node.children[0]
+    assert len(chain) == depth
     for a in (False, True):
         for b in (False, True):
-            # reference: peel the chain from the outside in, iteratively
-            node, negations, value = g, 0, None
-            stack = []
-            while not isinstance(node, Var):
-                stack.append(node)
-                node = node.children[0]
-            value = {"a": a, "b": b}[node.name]
-            for n in reversed(stack):
+            value = a                                 # reference: the chain bottom-up, in a loop
+            for n in reversed(chain):
                 value = (not value) if isinstance(n, Not) else (value == b)
             assert evaluate(g, {"a": a, "b": b}) == value
             bits = {"a": 1, "b": 2}
@@ -605,3 +629,27 @@ def test_write_output_failing_rename_leaves_no_file(tmp_path, monkeypatch):
     with pytest.raises(OSError):
         cli.write_output(str(target), "data\n")
     assert os.listdir(tmp_path) == []
+
+
+# ---------------------------------------------------------------------------
+# Smaller regressions
+# ---------------------------------------------------------------------------
+
+def test_empty_and_or_print_as_constants():
+    """``to_text(And([]))`` was '' (which does not parse)."""
+    assert (to_text(And([])), to_text(Or([]))) == ("true", "false")
+    assert evaluate(parse(to_text(And([]))), {}) is True
+
+
+@pytest.mark.parametrize("name", ["yaml_control_char.yaml", "binary_png.yaml", "yaml_alias_bomb.yaml",
+                                  "yaml_recursive_alias.yaml", "truncated_mid_quote.yaml", "duration_huge.yaml"])
+def test_without_libyaml_still_one_input_error(monkeypatch, name):
+    """With PyYAML's pure-Python parser (no libyaml) a control character raised
+    ReaderError outside the error handling: a crash."""
+    import yaml
+
+    import btmc.model
+    monkeypatch.setattr(btmc.model, "_Loader", yaml.SafeLoader)
+    with pytest.raises(InputError) as info:
+        load(os.path.join(CORPUS, name))
+    assert info.value.key == EXPECTED[name][1] and info.value.line >= 1

@@ -1,0 +1,354 @@
+# ---
+# jupyter:
+#   jupytext:
+#     formats: ipynb,py:percent
+#     text_representation:
+#       extension: .py
+#       format_name: percent
+#   kernelspec:
+#     display_name: Python 3 (ipykernel)
+#     language: python
+#     name: python3
+# ---
+
+# %% [markdown]
+# # Case study 2: two placements of the Open Door subtree (Fig. 10, Table IV)
+#
+# Section V of the paper: "Now imagine that the robot has the ability to *create* a free path by
+# removing obstacles, or opening doors." *Open Door* needs an empty gripper, so the library
+# gains *Drop Object in Gripper* too. Where Algorithm 1 puts the new subtree depends on the order
+# of *Place Object*'s preconditions:
+#
+# * **dashed** (`models/door_dashed.yaml`): `pre: [object_in_gripper, near_goal]`. *Free path to
+#   Goal* is chained under *Move to Goal*, after *Object in Gripper* has been achieved, so *Drop
+#   Object in Gripper* runs with *Object in Gripper* in its ACC: it must keep the object it is
+#   asked to drop. A conflict (Table IV, first row).
+# * **dotted** (`models/door_dotted.yaml`): `pre: [free_path_to_goal, object_in_gripper,
+#   near_goal]`. The door is opened before the object is fetched, and the live *Drop Object*
+#   has ACC *In Safe Area* alone (Table IV, second row).
+#
+# btmc finds the dashed conflict statically (`objective-acc`, with the unsat core), shows the
+# closed-loop consequence (a Drop/Grasp lasso), replays it in the Pymunk world, where the robot
+# indeed drops and re-grasps the object behind the closed door forever, and verifies the dotted
+# placement, whose copy of the conflicting node is dead.
+
+# %%
+import json
+import math
+import os
+import tempfile
+from pathlib import Path
+
+import btmc
+
+
+def find_root() -> Path:
+    """The btmc checkout (the directory holding models/)."""
+    env = os.environ.get("BTMC_ROOT")
+    here = Path.cwd().resolve()
+    candidates = ([Path(env)] if env else []) + [here, *here.parents,
+                                                 Path(btmc.__file__).resolve().parents[1]]
+    for c in candidates:
+        if (c / "models" / "mobile_manipulator.yaml").is_file():
+            return c
+    raise FileNotFoundError("cannot find the btmc checkout (models/); set BTMC_ROOT")
+
+
+ROOT = find_root()
+os.chdir(ROOT)
+OUT = Path(os.environ.get("BTMC_CASE_OUT") or tempfile.mkdtemp(prefix="btmc-case02-"))
+OUT.mkdir(parents=True, exist_ok=True)
+
+
+def show(path: Path) -> None:
+    """Display a picture inline in Jupyter; print its path elsewhere."""
+    try:
+        from IPython import get_ipython
+        if get_ipython() is not None:
+            from IPython.display import Image, display
+            display(Image(filename=str(path)))
+            return
+    except ImportError:
+        pass
+    print("picture:", path)
+
+
+print("outputs in", OUT)
+
+# %% [markdown]
+# ## The two models
+#
+# They differ in one line, the preconditions of *Place Object*:
+
+# %%
+from btmc.backchain import build
+from btmc.model import load
+from btmc.render import table
+
+dashed_model, dotted_model = load("models/door_dashed.yaml"), load("models/door_dotted.yaml")
+dashed, dotted = build(dashed_model), build(dotted_model)
+for m in (dashed_model, dotted_model):
+    place = next(a for a in m.actions if a.id == "place_object")
+    print("%-12s Place Object pre: %s" % (m.name, ", ".join(m.label(p) for p in place.pre)))
+print()
+print(table(["action", "pre", "post", "effects"],
+            [[a.label, ", ".join(dashed_model.label(p) for p in a.pre),
+              ", ".join(dashed_model.label(p) for p in a.post),
+              ", ".join(dashed_model.label(p) for p in a.effects) or "-"]
+             for a in dashed_model.actions if a.id in ("drop_object", "open_door")]))
+print()
+print("constraints:", "; ".join(c.text if hasattr(c, "text") else str(c) for c in dashed_model.constraints))
+print("dashed tree: %d nodes, %d action nodes; dotted tree: %d nodes, %d action nodes"
+      % (len(dashed), len(dashed.action_nodes), len(dotted), len(dotted.action_nodes)))
+
+# %% [markdown]
+# ## Table IV: the new ACCs
+#
+# `btmc acc` on both trees, the rows of *Drop Object in Gripper* (Lemma 2).
+
+# %%
+from btmc.analysis import acc_table
+
+table_iv = []
+for name, t in (("dashed", dashed), ("dotted", dotted)):
+    for r in acc_table(t):
+        if r["action"] == "drop_object":
+            table_iv.append([name, r["node"], r["label"], " AND ".join(r["post_labels"]),
+                             " AND ".join(r["acc_labels"]) or "-"])
+print(table(["placement", "node", "action", "objectives", "ACC"], table_iv))
+
+# %% [markdown]
+# The dashed row is the paper's conflict: *Drop Object* must make *Empty Gripper* true while
+# keeping *Object in Gripper*, and the constraint `empty_gripper <-> !object_in_gripper` makes
+# that impossible. The dotted tree has two copies of *Drop Object*: node 24 has ACC *In Safe
+# Area* (the paper's second row); node 53 still has *Object in Gripper* in its ACC, but below we
+# see that it can never run.
+
+# %%
+dashed_drop = {r["node"]: r["acc"] for r in acc_table(dashed) if r["action"] == "drop_object"}
+dotted_drop = {r["node"]: r["acc"] for r in acc_table(dotted) if r["action"] == "drop_object"}
+assert dashed_drop == {36: ["in_safe_area", "object_in_gripper"]}, dashed_drop
+assert dotted_drop[24] == ["in_safe_area"], dotted_drop
+
+# %% [markdown]
+# ## The dashed placement: `btmc check`
+
+Four checks fail, all at node 36, and the regions show the damage: of the 603 states of the
+And-Or region, at least 120 do not converge (`|ROA| = 483`), so Theorem 1's promise `S0^AO ⊆ ROA` is
+really broken, not just unproven.
+
+# %%
+from btmc import verdict
+from btmc.render import check_text
+
+dashed_report = verdict.run(dashed, verdict.Options())
+print(check_text(dashed_report))
+assert dashed_report.verdict == "violated"
+regions = dashed_report.convergence.regions
+print("S0^AO states that do not converge: at least %d of %d" % (regions["S0_AO"] - regions["roa"], regions["S0_AO"]))
+
+# %% [markdown]
+# ### The static conflict: `objective-acc` and its unsat core
+#
+# For each action node, Z3 asks whether some state of `D` satisfies the action's objective and
+# its ACC at once (the non-empty set of Definition 8). For node 36 the answer is *unsat*, and the
+# unsat core names exactly the three clashing items: the constraint (with its line in the model
+# file), the ACC literal and the objective.
+
+# %%
+oa = dashed_report.checks["objective-acc"]
+assert [f.node for f in oa.failures] == [36]
+core = oa.failures[0].witness
+print(oa.failures[0].message)
+print()
+print(table(["kind", "text", "model line"],
+            [[c["kind"], c["text"], c.get("line", "-")] for c in core["core_detail"]]))
+assert set(core["core"]) == {"empty_gripper <-> !object_in_gripper", "object_in_gripper",
+                             "empty_gripper"}
+
+# %% [markdown]
+# The tree in the state where the conflict shows: the robot holds the object in the safe area
+# and the door is closed. *Drop Object in Gripper* (yellow) runs; the double strokes mark its
+# ACC, and *Object in Gripper* is one of them.
+
+# %%
+from btmc.export import picture
+
+lasso = dashed_report.convergence.counterexamples[0]
+dashed_png = OUT / "dashed_tree_drop_running.png"
+dashed_png.write_bytes(picture.render(dashed, "png", lasso.steps[0].state, acc=True))
+show(dashed_png)
+
+# %% [markdown]
+# ### The closed-loop consequence: a lasso
+#
+# The explicit engine finds the shortest counterexample to convergence: a lasso. Drop completes
+# (the gripper is empty, the object lies near the robot), so *Object in Gripper* fails and
+# *Grasp Object* (node 17, a lower DFS number: Theorem 1's progress order is broken) picks it up
+# again, which makes *Drop Object* run again.
+
+# %%
+from btmc.semantics import Semantics
+
+names = list(dashed_model.conditions)
+
+
+def trace_table(trace, tree) -> str:
+    """``btmc trace show``: tick, selected action, counter, step, what changed."""
+    sem = Semantics(tree)
+    rows, prev = [], None
+    for i, st in enumerate(trace.steps):
+        status, k = sem.select(st.state)
+        if prev is None:
+            what = "start: {%s}" % ", ".join(sem.true_conditions(st.state))
+        else:
+            what = " ".join(("+" if st.state >> b & 1 else "-") + c for b, c in enumerate(names)
+                            if (prev ^ st.state) >> b & 1) or "(no change)"
+        rows.append([i, tree.describe(k) if k is not None else status.upper(), st.counter,
+                     st.step or "-", what])
+        prev = st.state
+    text = table(["tick", "action", "counter", "step", "what changed"], rows)
+    if trace.kind == "lasso":
+        text += "\nthe step after tick %d returns to tick %d: the cycle repeats forever" % (
+            len(trace.steps) - 1, trace.cycle_start)
+    return text
+
+
+assert lasso.kind == "lasso"
+print(trace_table(lasso, dashed))
+print(lasso.message)
+
+# %% [markdown]
+# ### Replaying the lasso in the Pymunk world
+#
+# `btmc replay` in Python: write the counterexample as a trace file (docs/trace-format.md),
+# search (seeded) for a continuous configuration that measures as its initial state, run the
+# closed loop and judge. A lasso is *confirmed* when its cycle of actions repeats at least
+# `k = 3` times in a row and S0 is never reached.
+
+# %%
+from btmc import trace as T
+from btmc.sim import draw
+from btmc.sim.binding import read as read_binding
+from btmc.sim.replay import replay
+
+lasso_path = OUT / "door-dashed-lasso.json"
+lasso_path.write_text(T.dumps(lasso, dashed))
+binding = read_binding(dashed_model)
+rep = replay(binding, dashed, T.load(str(lasso_path), dashed), str(lasso_path), seed=0)
+print("confirmed" if rep.verdict.confirmed else "not reproduced", "-", rep.verdict.reason)
+print("start:", rep.config)
+print("match:", "exact" if rep.exact else "on every condition the tick reads; differs on: "
+      + ", ".join(rep.differs))
+assert rep.verdict.confirmed and rep.verdict.count >= 3
+
+# %% [markdown]
+# What the robot does, tick by tick (the first 12 ticks): it stands in front of the closed door
+# with the object, drops it, grasps it again, and so on. The world's record shows the gripper
+# alternating between holding and empty, and the door never opening.
+
+# %%
+rows = []
+for i, t in enumerate(rep.run.ticks[:12]):
+    w = t.world
+    rows.append([i, "%.0f" % w["t"], dashed.describe(t.node) if t.node is not None else t.status,
+                 t.step or "-", "yes" if w["held"] else "no", w["door"], "%.2f" % w["d_object"]])
+print(table(["tick", "t s", "selected", "step", "held", "door", "d_object m"], rows))
+episodes = [t.node for t in rep.run.ticks if t.node is not None]
+print("... %d ticks in all: Drop (36) selected %d times, Grasp (17) %d times; outcome: %s"
+      % (len(rep.run.ticks), episodes.count(36), episodes.count(17), rep.run.outcome))
+
+
+def rerun_world(binding, config):
+    """A world configured at the replay's start: the static scene for the picture (the run's
+    frames carry the moving parts), as ``btmc replay --out`` draws it."""
+    w = binding.make_world()
+    w.configure(config)
+    return w
+
+
+replay_png = OUT / "dashed_replay.png"
+replay_png.write_bytes(draw.trajectory_png(rep.run, rerun_world(binding, rep.config), dashed,
+                                           "door-dashed: replay of the lasso: confirmed"))
+show(replay_png)
+
+# %% [markdown]
+# ## The dotted placement: verified
+#
+# Putting *Free path to Goal exists* first among *Place Object*'s preconditions chains Open
+# Door (and the Drop it needs) before the object is fetched. `btmc check`:
+
+# %%
+dotted_report = verdict.run(dotted, verdict.Options())
+print(check_text(dotted_report))
+assert dotted_report.verdict == "verified"
+assert 53 in dotted_report.dead_nodes
+
+# %% [markdown]
+# ### Why node 53 is dead
+#
+# The dotted tree still contains a copy of *Drop Object* with *Object in Gripper* in its ACC
+# (node 53, below *Move to Goal*'s PPA for *Free path to Goal*). It is harmless: for the tick to
+# reach it, *Free path to Goal exists* must return Success (it is the first precondition of
+# *Place Object*, node 9's PPA, which is left of the path) and Failure (node 38's PPA, on the
+# path, only reaches its subtree when its condition fails). No state does both, so the
+# `deadlock`/reachability analysis lists it as dead and the checks ignore it. The flattened row
+# of node 53 (Section IV-D; case study 4) shows the contradiction directly:
+
+# %%
+from btmc.flatten import flatten
+
+row53 = flatten(dotted, [53])[0]
+must_succeed = [dotted_model.label(l) for l in row53.success]
+must_fail = [dotted_model.label(l) for l in row53.failure]
+print("node 53 runs only if these return Success:", ", ".join(must_succeed))
+print("                 and these return Failure:", ", ".join(must_fail))
+both = sorted(set(must_succeed) & set(must_fail))
+print("in both lists:", ", ".join(both))
+assert "Free path to Goal exists" in both
+print("dead action nodes of the dotted tree:", ", ".join(dotted.describe(k) for k in dotted_report.dead_nodes))
+
+# %% [markdown]
+# The dotted tree from the same continuous start as the dashed replay (object in the gripper,
+# door closed): it drops the object, opens the door, grasps the object again, carries it through
+# the doorway and places it.
+
+# %%
+from btmc.sim.loop import Loop
+
+dotted_binding = read_binding(dotted_model)
+world = dotted_binding.make_world()
+world.configure(rep.config)
+bound = max(1, math.ceil(dotted_binding.bound_factor * dotted.sum_tau))
+dotted_run = Loop(dotted_binding, dotted).run(world, bound)
+sequence = []
+for t in dotted_run.ticks:
+    if t.node is not None and (not sequence or sequence[-1] != t.node):
+        sequence.append(t.node)
+print("outcome: %s after %d ticks" % (dotted_run.outcome, len(dotted_run.ticks) - 1))
+print("actions:", " > ".join(dotted.describe(k) for k in sequence))
+assert dotted_run.reached
+dotted_png = OUT / "dotted_run.png"
+dotted_png.write_bytes(draw.trajectory_png(dotted_run, world, dotted,
+                                           "door-dotted: same start, S0 reached"))
+show(dotted_png)
+
+# %% [markdown]
+# ## Summary
+
+# %%
+summary = {
+    "dashed": {"verdict": dashed_report.verdict,
+               "failed": [c for c in verdict.CHECK_IDS if dashed_report.checks[c].status == "fails"],
+               "objective_acc_core": sorted(core["core"]), "lasso_nodes": rep.verdict.pattern,
+               "replay": "confirmed" if rep.verdict.confirmed else "not reproduced",
+               "replay_repeats": rep.verdict.count,
+               "regions": dashed_report.convergence.regions},
+    "dotted": {"verdict": dotted_report.verdict, "dead_nodes": dotted_report.dead_nodes,
+               "drop_acc": {str(k): v for k, v in dotted_drop.items()},
+               "regions": dotted_report.convergence.regions,
+               "simulation": dotted_run.outcome},
+    "table_iv": {"dashed": dashed_drop[36], "dotted": dotted_drop[24]},
+}
+(OUT / "summary.json").write_text(json.dumps(summary, indent=1) + "\n")
+print(json.dumps(summary, indent=1))
