@@ -67,7 +67,7 @@ def _positive(text: str) -> int:
 
 def cmd_import_pddl(args) -> int:
     from .ground import ground
-    from .writer import to_yaml
+    from ..writer import to_yaml
     result = ground(args.domain, args.problem, args.mutex, args.duration, args.distinct,
                     args.prune)
     text = to_yaml(result.model)

@@ -611,7 +611,7 @@ def ground(domain_path: str, problem_path: str, mutex: str | None = None,
                   description=describe(info), path=problem_path,
                   lines={"goals": pout.line(":goal")})
     model.pddl = info                               # documented extra attribute
-    from .writer import to_yaml
+    from ..writer import to_yaml
     model.sha256 = hashlib.sha256(to_yaml(model).encode("utf-8")).hexdigest()
     return Grounding(model, info)
 
@@ -654,5 +654,5 @@ def load_pddl(domain: str, problem: str, mutex: str | None = None, *, duration: 
 
 def to_yaml(model: Model) -> str:
     """The model file text (see :mod:`btmc.pddl.writer`)."""
-    from .writer import to_yaml as write
+    from ..writer import to_yaml as write
     return write(model)

@@ -30,7 +30,7 @@ def tree_counts(model: Model) -> tuple[int, int, int]:
 def measure(domain: str, problem: str, mutex: str | None = None, **options) -> dict:
     """One row: times (s), sizes, tree counts."""
     from .ground import ground
-    from .writer import to_yaml
+    from ..writer import to_yaml
     t0 = time.perf_counter()
     g = ground(domain, problem, mutex, **options)
     t1 = time.perf_counter()

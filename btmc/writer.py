@@ -19,8 +19,8 @@ import re
 
 import yaml
 
-from ..formula import Lit
-from ..model import Model
+from .formula import Lit
+from .model import Model
 
 _SAFE_PLAIN = re.compile(r"[A-Za-z0-9_(][A-Za-z0-9_ ()?.,/+=-]*\Z")
 
