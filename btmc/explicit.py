@@ -85,3 +85,36 @@ def run(tree: Tree) -> dict:
                     break
         dist[e.id] = "not rejected" if bad else "rejected"
     return {"checks": out, "dead_nodes": sorted(set(nodes) - set(live)), "disturbances": dist}
+
+
+def regions(tree: Tree) -> dict:
+    """The region sizes of the convergence check, by plain enumeration of the
+    (state, counter) pairs (independent of the numpy engine in btmc.mc):
+    ``D``, ``S0``, ``S0_AO``, ``roa`` (states from which every run reaches S0)
+    and whether ``S0_AO`` lies inside it."""
+    sem = Semantics(tree)
+    if sem.n > MAX_CONDITIONS:
+        raise ValueError("explicit regions enumerate 2^%d states; at most %d conditions" % (sem.n, MAX_CONDITIONS))
+    ao = bit_predicate(tree.model, ao_formula(tree))
+    states = list(sem.domain_states())
+    # all pairs reachable from (s, 0), s in D
+    succ: dict[tuple, list] = {}
+    todo = [(s, 0) for s in states]
+    while todo:
+        p = todo.pop()
+        if p in succ:
+            continue
+        succ[p] = [(t, c) for t, c, _ in sem.successors(*p)]
+        todo.extend(q for q in succ[p] if q not in succ)
+    good = {p for p in succ if sem.select(p[0])[0] == SUCCESS}
+    changed = True
+    while changed:                      # least fixpoint: all successors good (and at least one)
+        changed = False
+        for p, qs in succ.items():
+            if p not in good and qs and all(q in good for q in qs):
+                good.add(p)
+                changed = True
+    roa = {s for s in states if (s, 0) in good}
+    s0ao = {s for s in states if ao(s)}
+    return {"D": len(states), "S0": sum(1 for s in states if sem.select(s)[0] == SUCCESS),
+            "S0_AO": len(s0ao), "roa": len(roa), "S0_AO_in_roa": s0ao <= roa}

@@ -1,9 +1,16 @@
-"""Symbolic checks (Z3, btmc.checks) == explicit enumeration (btmc.explicit).
+"""Differential testing: the symbolic checks (Z3, btmc.checks) against the
+explicit enumeration (btmc.explicit), and the numpy engine's regions against
+plain enumeration.
 
-On every shipped model and on random models: each check's status and its
-set of failing nodes (pairs for assumption-2), the dead nodes and the
-disturbance statuses.  ``BTMC_EXAMPLES`` sets the number of random models
-(default 300; the closing notes report runs with 10,000+).
+On every shipped model, every regression model (tests/regressions/) and on
+random models (tests/modelgen.py: every feature of the format): each check's
+status and its set of failing nodes (pairs for assumption-2), the dead nodes,
+the disturbance statuses, and |D|, |S0|, |S0^AO|, |ROA|.  ``BTMC_EXAMPLES``
+sets the number of random models (default 300).  The large run:
+
+    BTMC_EXAMPLES=10000 python -m pytest tests/test_crosscheck.py -k random -p no:cacheprovider
+
+A disagreement prints the model file; save it under tests/regressions/.
 """
 
 from __future__ import annotations
@@ -14,7 +21,7 @@ import os
 import pytest
 from hypothesis import HealthCheck, given, settings
 
-from btmc import backchain, checks, explicit
+from btmc import backchain, checks, explicit, mc
 from btmc.errors import ResourceLimit
 from btmc.model import load
 
@@ -39,6 +46,8 @@ def symbolic(tree) -> dict:
 def assert_agree(tree):
     sym, exp = symbolic(tree), explicit.run(tree)
     assert sym == exp, "symbolic != explicit for\n" + to_yaml(tree.model)
+    # the numpy engine's regions == plain enumeration
+    assert mc.explicit(tree).regions == explicit.regions(tree), "regions differ for\n" + to_yaml(tree.model)
 
 
 @pytest.mark.parametrize("path", MODELS + REGRESSIONS, ids=os.path.basename)
