@@ -33,7 +33,10 @@ Size presets (series in order of growing tree nodes):
            other shapes of ~10,000 nodes: (1,6,2,2) deep and bushy, (4,9,1,2) and
            (3,9,2,1) binary, (25,100,1,1) 25 chains of depth 100 (gen_family.py's
            ids grow 6 characters a level; PyYAML refuses keys over 1,024, so depth <= 170)
-  large    default + (4,6,2,2) 49,145 nodes, (8,6,2,2) 98,289 nodes
+  large    default + (4,6,2,2) 49,145 nodes, goals ladder M=16, 32 (49,121 and 98,241 nodes)
+  stress   two shapes that are not log-depth: chain ladder M=25 B=1 P=1, D=25,50,100,150
+           (2,526 .. 15,026 nodes; depth grows), wide ladder D=1 B=1 P=1,
+           M=250,500,1000,2000 (1,251 .. 10,001 nodes; goals, hence ACC sizes, grow)
 
 Budget: within a ladder (depth, goals; converging or conflict), once a run
 times out or crashes, the larger sizes are recorded as "not run".
@@ -69,9 +72,12 @@ PRESETS = {
 PRESETS["default"] = ([("depth", (4, d, 2, 2)) for d in range(1, 6)]
                       + [("goals", (m, 5, 2, 2)) for m in (1, 2, 3, 4, 6, 8)]
                       + [("shapes", c) for c in ((1, 6, 2, 2), (4, 9, 1, 2), (3, 9, 2, 1), (25, 100, 1, 1))])
-PRESETS["large"] = PRESETS["default"] + [("depth", (4, 6, 2, 2)), ("goals", (8, 6, 2, 2))]
+PRESETS["large"] = PRESETS["default"] + [("depth", (4, 6, 2, 2)), ("goals", (16, 5, 2, 2)),
+                                         ("goals", (32, 5, 2, 2))]
+PRESETS["stress"] = ([("chain", (25, d, 1, 1)) for d in (25, 50, 100, 150)]
+                     + [("wide", (m, 1, 1, 1)) for m in (250, 500, 1000, 2000)])
 
-LADDERS = ("depth", "goals")
+LADDERS = ("depth", "goals", "chain", "wide")
 FIT_MIN_NODES = 1000       # below, interpreter start-up and fixed costs dominate
 
 HEADER = ("| series | M | D | B | P | conflict | tree nodes | conditions | verdict | by | "
@@ -172,10 +178,9 @@ def summary(records, out=sys.stdout):
           file=out)
     print("|---|---|--:|---|--:|--:|--:|---|", file=out)
     groups = {}
-    for r in done:
-        if r["tree_nodes"] >= FIT_MIN_NODES:
+    for r in done:        # one fit per ladder: sizes of one shape (the `shapes` rows are not a ladder)
+        if r["tree_nodes"] >= FIT_MIN_NODES and (r["series"] in LADDERS or r["series"] == "custom"):
             groups.setdefault((r["series"], r["conflict"]), []).append(r)
-            groups.setdefault(("all", r["conflict"]), []).append(r)
     for (series, conflict), rs in groups.items():
         if len(rs) < 2:
             continue
@@ -197,6 +202,25 @@ def summary(records, out=sys.stdout):
                       r.get("load", "?"),
                       "meets the target" if r["wall_s"] < 10 and r["peak_mb"] < 1024 else "MISSES the target"),
                   file=out)
+
+
+def report(path):
+    records = []
+    with open(path) as fh:
+        for line in fh:
+            r = json.loads(line)
+            if r.get("kind") == "machine":
+                print("%s: %s CPUs, %s, %s; btmc %s (sources %s); load average %s; %s" % (
+                    r["date"], r["nproc"], r["mem"], r["python"], r.get("btmc_head"),
+                    r.get("btmc_sha256", "-"), r["loadavg"], " ".join(r.get("argv", []))))
+            else:
+                records.append(r)
+    print()
+    print(HEADER)
+    for r in records:
+        print(row(r))
+    summary(records)
+    return 0
 
 
 def parse_size(text):
@@ -224,7 +248,11 @@ def main(argv=None):
     ap.add_argument("--work", default=None, help="directory for the generated models (default: a temp dir)")
     ap.add_argument("--out", default=None, help="append JSON lines here")
     ap.add_argument("--no-snapshot", action="store_true", help="run btmc from the checkout, not a copy")
+    ap.add_argument("--report", default=None, metavar="RESULTS.jsonl",
+                    help="run nothing: print the table and the summary of a results file")
     args = ap.parse_args(argv)
+    if args.report:
+        return report(args.report)
     args.btmc_args = shlex.split(args.btmc_args)
     args.python = args.python or C.default_python()
     work = args.work or tempfile.mkdtemp(prefix="btmc-family-")

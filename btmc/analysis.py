@@ -107,6 +107,8 @@ def and_or(tree: Tree) -> AndOrTree:
              "bt_node": old}
         if k == CONDITION:
             d["literal"] = str(tree.literal(old))
+            if old in tree.ao_override:          # --prune-dead: the AO of the expansion it replaces
+                d["ao"] = to_text(tree.ao_override[old])
         nodes.append(d)
     return AndOrTree(nodes, ao_formula(tree))
 
@@ -118,7 +120,7 @@ def ao_formula(tree: Tree, root: int = 0) -> Formula:
     for i in range(root + tree.size[root] - 1, root - 1, -1):     # children before parents
         k = tree.kind[i]
         if k == CONDITION:
-            parts[i] = tree.literal(i).formula()
+            parts[i] = tree.ao_override.get(i) or tree.literal(i).formula()
         elif k in (SEQUENCE, FALLBACK):
             kids = [parts.pop(c) for c in tree.children(i) if c in parts]
             parts[i] = conj(kids) if k == SEQUENCE else disj(kids)

@@ -50,9 +50,11 @@ def build(model: Model, max_nodes: int | None = DEFAULT_MAX_NODES, prune_dead: b
       (its negation is guaranteed), so the tick never gets past it.
 
     The pruned tree ticks exactly like the full one in every state (same
-    selected action, same DFS order of the surviving nodes); only dead
-    action nodes disappear, and the And-Or region can only shrink (a PPA
-    ``l or X`` becomes ``l``).  ``tree.pruned`` counts the cuts.
+    selected action, same DFS order of the surviving nodes) and only dead
+    action nodes disappear.  A pruned leaf keeps, for the And-Or tree, the
+    AO formula of the expansion it replaces (``tree.ao_override``, built once
+    per literal and context by :class:`FullAO`), so ``AO`` and every check
+    that reads it are those of the full tree.  ``tree.pruned`` counts the cuts.
 
     Raises :class:`~btmc.errors.ResourceLimit` (with the size the tree would
     have and the literals that multiply it) when it would exceed ``max_nodes``.
@@ -60,6 +62,7 @@ def build(model: Model, max_nodes: int | None = DEFAULT_MAX_NODES, prune_dead: b
     ach = achievers(model)
     tree = Tree(model)
     tree.pruned = 0
+    full_ao = FullAO(model, ach) if prune_dead else None
     root = tree.add(SEQUENCE, -1)
     # work items, popped from the end: ("lit", lit, parent, ppa_path, guaranteed, blocked)
     # | ("option", action index, parent, ppa_path, guaranteed) | ("action", a, parent) | ("close", node)
@@ -86,6 +89,7 @@ def build(model: Model, max_nodes: int | None = DEFAULT_MAX_NODES, prune_dead: b
                     tree.recursion.append(RecursionStop(node, lit, ppa_path[:at]))
                 elif cut:
                     tree.pruned += 1
+                    tree.ao_override[node] = full_ao(lit, frozenset(tree.literal(p) for p in ppa_path))
                 continue
             ppa = tree.add(FALLBACK, parent, lit)
             tree.add(CONDITION, ppa, lit)
@@ -99,6 +103,55 @@ def build(model: Model, max_nodes: int | None = DEFAULT_MAX_NODES, prune_dead: b
             work.append(("action", a, seq))
             work.extend(reversed(_sequence_items(model.actions[a].pre, seq, ppa_path, guaranteed, prune_dead)))
     return tree
+
+
+class FullAO:
+    """``AO`` of the subtree Algorithm 1 builds for a literal (Definition 9),
+    without building it: ``l or AND(AO(pre)...) or ...`` over the achievers,
+    a literal on the PPA path (``on_path``) or without achievers being just
+    itself.  Memoised on (literal, the literals of ``on_path`` it can reach),
+    as :func:`tree_size` is, so the formulas form a small DAG."""
+
+    def __init__(self, model: Model, ach):
+        self.model, self.ach = model, ach
+        self.memo: dict[tuple, object] = {}
+        self._reach: dict = {}
+
+    def reachable(self, lit: Lit) -> frozenset:
+        if lit not in self._reach:
+            seen, todo = {lit}, [lit]
+            while todo:
+                for a in self.ach.get(todo.pop(), ()):
+                    for p in self.model.actions[a].pre:
+                        if p not in seen:
+                            seen.add(p)
+                            todo.append(p)
+            self._reach[lit] = frozenset(seen)
+        return self._reach[lit]
+
+    def __call__(self, lit: Lit, on_path: frozenset):
+        from .formula import conj, disj
+        work = [(lit, on_path, False)]
+        while work:
+            cur, path, ready = work.pop()
+            key = (cur, path & self.reachable(cur))
+            if key in self.memo:
+                continue
+            if cur not in self.ach or cur in path:
+                self.memo[key] = cur.formula()
+                continue
+            inner = path | {cur}
+            kids = [(p, inner) for a in self.ach[cur] for p in self.model.actions[a].pre]
+            if ready:
+                options = []
+                for a in self.ach[cur]:
+                    options.append(conj(self.memo[(p, inner & self.reachable(p))]
+                                        for p in self.model.actions[a].pre))
+                self.memo[key] = disj([cur.formula()] + options)
+            else:
+                work.append((cur, path, True))
+                work.extend((p, q, False) for p, q in kids if (p, q & self.reachable(p)) not in self.memo)
+        return self.memo[(lit, on_path & self.reachable(lit))]
 
 
 def _sequence_items(lits, parent, ppa_path, guaranteed, prune_dead):

@@ -172,84 +172,102 @@ class Checker:
             self.stats["refined"] += 1
         raise AssertionError("unreachable")
 
-    def decide_batch(self, cid: str, items: list, build, validate) -> dict:
+    def decide_batch(self, cid: str, items: list, build, validate, levels=(False, True)) -> dict:
         """:meth:`decide` for many items at once: one query asks whether the
-        local violation of *any* item is satisfiable (``g_i -> violation_i``,
+        violation of *any* item is satisfiable (``g_i -> violation_i``,
         ``g_1 or ... or g_n``).  Unsat proves every item; a model names one
-        item, whose witness is validated (or its exact query asked) before it
-        is excluded and the query asked again.  An unknown answer splits the
-        batch in halves, down to single items.  Returns item -> (status,
-        witness)."""
+        item, whose witness is validated before it is excluded and the query
+        asked again (so every failing item is found).
+
+        ``levels`` are the precisions tried in turn (``build(item, level)``,
+        ``validate(item, model, level)``); the last must be exact (True).  An
+        item whose witness does not replay at one level is batched again at
+        the next; at the exact level that is an internal error.  An unknown
+        answer splits the batch in halves, down to single items.  Returns
+        item -> (status, witness)."""
         out: dict = {}
-        items = list(items)
-        size = max(BATCH, -(-len(items) // MAX_BATCHES))
-        work = [items[i:i + size] for i in range(0, len(items), size)][::-1]
         total = len(items)
-        while work:
-            batch = work.pop()
-            if not batch:
-                continue
-            ms = self.budget.remaining_ms()
-            if ms == 0:
-                for item in batch:
-                    out[item] = (UNKNOWN, None)
-                continue
-            guards = {}
-            solver = self.solver_factory(self.enc.ctx)
-            if ms is not None:
-                solver.set("timeout", max(1, ms))
-            side: dict[int, z3.BoolRef] = {}
-            for n, item in enumerate(batch):
-                g = z3.Bool("#g%d" % n, self.enc.ctx)
-                terms, view = build(item, False)
-                guards["#g%d" % n] = item
-                solver.add(z3.Implies(g, _all(terms, self.enc)))
-                for i in view.abstracted:
-                    sh = self.enc.shape[i]
-                    if sh in self.enc.side:
-                        side[sh] = self.enc.side[sh]
-            for t in self.domain() + list(side.values()):
-                solver.add(t)
-            solver.add(_any([z3.Bool(name, self.enc.ctx) for name in guards], self.enc))
-            left = dict(guards)
-            while left:
-                self.stats["queries"] += 1
-                self.stats["batch"] += 1
-                r = solver.check()
-                if r == z3.unsat:
-                    self.stats["unsat"] += 1
-                    self.stats["proved"] += len(left)
-                    for item in left.values():
-                        out[item] = (HOLDS, None)
-                    break
-                if r != z3.sat:
-                    self.stats["unknown"] += 1
-                    rest = list(left.values())
-                    if len(rest) == 1:
-                        out[rest[0]] = (UNKNOWN, None)
-                    else:
-                        work += [rest[:len(rest) // 2], rest[len(rest) // 2:]]
-                    break
-                self.stats["sat"] += 1
-                m = solver.model()
-                true = model_true(m)
-                name = next(n for n in left if n in true)
-                item = left.pop(name)
-                witness = validate(item, m, False)
-                if witness is None:
-                    self.stats["refined"] += 1
-                    out[item] = self.decide(lambda exact, item=item: build(item, True)[0],
-                                            lambda mm, exact, item=item: validate(item, mm, True),
-                                            exact_only=True)
-                else:
-                    out[item] = (FAILS, witness)
-                solver.add(z3.Not(z3.Bool(name, self.enc.ctx)))
-                if not left:
-                    break
-                solver.add(_any([z3.Bool(n, self.enc.ctx) for n in left], self.enc))
-                self.progress(cid, len(out), total)
-            self.progress(cid, len(out), total)
+        for depth, level in enumerate(levels):
+            items = list(items)
+            size = max(BATCH, -(-len(items) // MAX_BATCHES))
+            work = [items[i:i + size] for i in range(0, len(items), size)][::-1]
+            refine = []
+            while work:
+                batch = work.pop()
+                if batch:
+                    refine += self._batch(cid, batch, build, validate, level, out, work, total)
+            if level is True and refine:
+                raise InternalError("the solver's witness for an exact query does not replay on the "
+                                    "explicit semantics (encoding bug)")
+            items = refine
+            if not items:
+                break
         return out
+
+    def _batch(self, cid, batch, build, validate, level, out, work, total) -> list:
+        """One batched query (see :meth:`decide_batch`); returns the items to
+        refine at the next level."""
+        refine = []
+        ms = self.budget.remaining_ms()
+        if ms == 0:
+            for item in batch:
+                out[item] = (UNKNOWN, None)
+            return refine
+        guards = {}
+        solver = self.solver_factory(self.enc.ctx)
+        if ms is not None:
+            solver.set("timeout", max(1, ms))
+        side: dict[int, z3.BoolRef] = {}
+        for n, item in enumerate(batch):
+            g = z3.Bool("#g%d" % n, self.enc.ctx)
+            terms, view = build(item, level)
+            guards["#g%d" % n] = item
+            solver.add(z3.Implies(g, _all(terms, self.enc)))
+            for i in view.abstracted:
+                sh = self.enc.shape[i]
+                if sh in self.enc.side:
+                    side[sh] = self.enc.side[sh]
+        for t in self.domain() + list(side.values()):
+            solver.add(t)
+        solver.add(_any([z3.Bool(name, self.enc.ctx) for name in guards], self.enc))
+        left = dict(guards)
+        while left:
+            self.stats["queries"] += 1
+            self.stats["batch"] += 1
+            r = solver.check()
+            if r == z3.unsat:
+                self.stats["unsat"] += 1
+                self.stats["proved"] += len(left)
+                for item in left.values():
+                    out[item] = (HOLDS, None)
+                break
+            if r != z3.sat:
+                self.stats["unknown"] += 1
+                rest = list(left.values())
+                if len(rest) == 1:
+                    out[rest[0]] = (UNKNOWN, None)
+                else:
+                    work += [rest[:len(rest) // 2], rest[len(rest) // 2:]]
+                break
+            self.stats["sat"] += 1
+            true = model_true(solver.model())
+            name = next(n for n in left if n in true)
+            item = left.pop(name)
+            witness = validate(item, solver.model(), level)
+            if witness is None:
+                self.stats["refined"] += 1
+                refine.append(item)
+                if level is not True and len(refine) > max(8, len(batch) // 20):
+                    refine += list(left.values())        # this level is too coarse here: move on
+                    break
+            else:
+                out[item] = (FAILS, witness)
+            solver.add(z3.Not(z3.Bool(name, self.enc.ctx)))
+            if left:
+                solver.add(_any([z3.Bool(n, self.enc.ctx) for n in left], self.enc))
+            self.progress(cid, len(out), total)
+        self.progress(cid, len(out), total)
+        return refine
 
     def view(self, k: int, exact: bool) -> View:
         a = self.tree.act[k]
@@ -331,11 +349,23 @@ class Checker:
     def check_reachable(self) -> list[int]:
         """Reachable: ``D and sel_k`` satisfiable.  Returns the dead nodes.
 
-        A witness is first built from the subtrees' realisable assignments
+        When the state space is small enough for :func:`btmc.mc.full_tables`,
+        the tick is evaluated on every state of ``D`` (exhaustive, exact).
+        Otherwise a witness is first built from the subtrees' realisable assignments
         (every left sibling on the path set to return what lets the tick go
         on) and checked on the explicit semantics; the nodes where that fails
         go to the solver in batches (an unsat batch proves all its nodes dead;
         a model is a witness for one node, validated before it counts)."""
+        from .mc import full_tables
+        tables = full_tables(self.tree)
+        if tables is not None:                      # small state space: enumerate it
+            import numpy as np
+            dom, sel = tables
+            live = set(np.unique(sel[dom]).tolist())
+            for k in self.nodes:
+                self.reachable[k] = HOLDS if k in live else FAILS
+            self.stats["enumerated"] += len(self.nodes)
+            return [k for k in self.nodes if k not in live]
         rest = []
         for k in self.nodes:
             if self._constructed_witness(k):
@@ -345,14 +375,19 @@ class Checker:
                 rest.append(k)
         self.progress("reachable", len(self.nodes) - len(rest), len(self.nodes))
 
-        def build(k, exact):
-            v = self.view(k, exact)
-            return [v.reach(k, False)] + (self.domain() + v.side if exact else []), v
+        coarse = View(self.enc, 0, exact=False)    # every subtree abstracted: cheap, proves most dead nodes
 
-        def validate(k, m, exact):
-            s, _ = self.states(m, 0, self.view(k, exact))
+        def pick(k, level):
+            return coarse if level == "coarse" else self.view(k, level)
+
+        def build(k, level):
+            v = pick(k, level)
+            return [v.reach(k, False)], v
+
+        def validate(k, m, level):
+            s, _ = self.states(m, 0, pick(k, level))
             return {} if self.sem.in_domain(s) and self.sem.select(s) == (RUNNING, k) else None
-        decided = self.decide_batch("reachable", rest, build, validate)
+        decided = self.decide_batch("reachable", rest, build, validate, levels=("coarse", False, True))
         dead = []
         for k in rest:
             status, _ = decided[k]            # "fails" = a violation of deadness: reachable
@@ -473,8 +508,7 @@ class Checker:
 
         def build(k, exact):
             v = self.view(k, exact)
-            return [v.reach(k, False)] + self.transition(k, v) + violation(k, v) + \
-                (self.domain() + v.side if exact else []), v
+            return [v.reach(k, False)] + self.transition(k, v) + violation(k, v), v
 
         def check_model(k, m, exact):
             v = self.view(k, exact)
@@ -577,8 +611,7 @@ class Checker:
             forced = {self.model.index[l.cond]: l.positive for l in a.forced}
             free = [self.model.index[c] for c in a.changes if self.model.index[c] not in forced]
             v = self.view(k, exact)
-            return [v.reach(k, False), self._no_completion(forced, free)] + \
-                (self.domain() + v.side if exact else []), v
+            return [v.reach(k, False), self._no_completion(forced, free)], v
 
         def validate(k, m, exact):
             s, _ = self.states(m, 0, self.view(k, exact))
@@ -693,8 +726,7 @@ class Checker:
             P, k = pair
             v = self.view(k, exact)
             return [v.reach(k, False)] + self.transition(k, v) + [
-                v.reach(P, False), v.failure(P, False), v.reach(P, True), v.running(P, True)] + \
-                (self.domain() + v.side if exact else []), v
+                v.reach(P, False), v.failure(P, False), v.reach(P, True), v.running(P, True)], v
 
         def validate(pair, m, exact):
             P, k = pair

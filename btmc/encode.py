@@ -55,6 +55,7 @@ class Encoding:
         self.ny = [mk_not(v, self.ctx) for v in self.y]
         self.true = z3.BoolVal(True, self.ctx)
         self.false = z3.BoolVal(False, self.ctx)
+        self._override_masks: dict = {}
         self.reads = self._reads()
         self.shape = tree.shapes()                # equal subtrees share their terms
         self.constraint_masks = [self._vars_mask(c.formula) for c in model.constraints]
@@ -65,22 +66,30 @@ class Encoding:
         self._ao: dict[int, z3.BoolRef] = {}
         self._free: dict[tuple, z3.BoolRef] = {}
         self._realizable: dict[int, dict] = {}
+        self._override_terms: dict[int, dict] = {}
         self._abstraction: dict[int, tuple] = {}
         self.side: dict[int, z3.BoolRef] = {}
 
     # -- conditions and formulas ------------------------------------------
-    def _vars_mask(self, f) -> int:
+    def _vars_mask(self, f, memo: dict | None = None) -> int:
         idx = self.model.index
         return fold(f, lambda n, k: (1 << idx[n.name]) if isinstance(n, Var)
-                    else (0 if not k else _or_all(k)))
+                    else (0 if not k else _or_all(k)), memo)
 
     def _reads(self) -> list[int]:
         """Bit mask of the conditions read in each node's subtree."""
         t = self.tree
         reads = [0] * len(t)
+        self.pruned_below = [False] * len(t)        # the subtree holds a --prune-dead leaf
         for i in range(len(t) - 1, -1, -1):
+            if i in t.ao_override:
+                self.pruned_below[i] = True
+            elif self.pruned_below[i] is False and t.kind[i] in (SEQUENCE, FALLBACK):
+                self.pruned_below[i] = any(self.pruned_below[c] for c in t.children(i))
             if t.kind[i] == CONDITION:
                 reads[i] = 1 << t.cond[i]
+                if i in t.ao_override:                   # a pruned leaf reads its AO's conditions too
+                    reads[i] |= self._vars_mask(t.ao_override[i], self._override_masks)
             c, end, m = i + 1, i + t.size[i], 0
             while c < end:
                 m |= reads[c]
@@ -97,7 +106,8 @@ class Encoding:
     def lit(self, lit: Lit, written: int = 0) -> z3.BoolRef:
         return self.var(self.model.index[lit.cond], written, lit.positive)
 
-    def formula(self, f, written: int = 0, fixed: dict[int, bool] | None = None) -> z3.BoolRef:
+    def formula(self, f, written: int = 0, fixed: dict[int, bool] | None = None,
+                memo: dict | None = None) -> z3.BoolRef:
         """``f`` over ``s`` (or ``s'`` on the ``written`` conditions; ``fixed``
         gives constants for some conditions, as a disturbance's effect does)."""
         idx = self.model.index
@@ -111,16 +121,16 @@ class Encoding:
             if isinstance(node, Const):
                 return self.true if node.value else self.false
             if isinstance(node, Not):
-                return z3.Not(k[0])
+                return _not(k[0], self)
             if isinstance(node, And):
-                return z3.And(k)
+                return _and(k, self)
             if isinstance(node, Or):
-                return z3.Or(k)
+                return _or(k, self)
             if isinstance(node, Implies):
-                return z3.Implies(k[0], k[1])
+                return _or([_not(k[0], self), k[1]], self)
             assert isinstance(node, Iff)
             return k[0] == k[1]
-        return fold(f, combine)
+        return fold(f, combine, memo)
 
     def domain(self, written: int = 0, fixed: dict[int, bool] | None = None) -> list[tuple[int, z3.BoolRef]]:
         """``D`` as ``(constraint index, term)``: over ``s`` when nothing is
@@ -188,6 +198,9 @@ class Encoding:
         t = self.tree
         k = t.kind[i]
         if k == CONDITION:
+            if i in t.ao_override:       # the formulas live on the tree: share their terms
+                return self.formula(t.ao_override[i], written & self.reads[i],
+                                    memo=self._override_terms.setdefault(written & self.reads[i], {}))
             return self.var(t.cond[i], written, bool(t.positive[i]))
         kids = [child_ao(c) for c in t.children(i) if t.kind[c] != ACTION]
         return _and(kids, self) if k == SEQUENCE else _or(kids, self)
@@ -228,6 +241,8 @@ class Encoding:
         None when that does not hold."""
         t = self.tree
         k = t.kind[i]
+        if self.pruned_below[i]:
+            return None                                 # a pruned leaf's AO: ask the solver
         if k == CONDITION:
             b = 1 << t.cond[i]
             pos = bool(t.positive[i])

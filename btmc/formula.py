@@ -201,10 +201,12 @@ def _show(text: str, limit: int = 60) -> str:
 # Walkers
 # ---------------------------------------------------------------------------
 
-def fold(f: Formula, combine: Callable[[Formula, list], object]) -> object:
+def fold(f: Formula, combine: Callable[[Formula, list], object], memo: dict | None = None) -> object:
     """Bottom-up evaluation of ``combine(node, child_results)`` over the DAG of
-    ``f``, each distinct node once, without recursion."""
-    memo: dict[int, object] = {}
+    ``f``, each distinct node once, without recursion.  ``memo`` (node id ->
+    result) may be shared between calls over formulas that stay alive, so
+    sub-formulas they share are evaluated once."""
+    memo = {} if memo is None else memo
     stack: list[tuple[Formula, bool]] = [(f, False)]
     while stack:
         node, ready = stack.pop()

@@ -59,9 +59,10 @@ class Convergence:
 # numpy tables
 # ---------------------------------------------------------------------------
 
-def formula_table(model, f, states: np.ndarray, chunk: int = 1 << 16) -> np.ndarray:
+def formula_table(model, f, states: np.ndarray, chunk: int = 1 << 16, memo: dict | None = None) -> np.ndarray:
     """``f`` evaluated on every state of ``states`` (int64 bit masks), a chunk
-    of states at a time (the fold keeps one array per sub-formula)."""
+    of states at a time (the fold keeps one array per sub-formula; ``memo``
+    shares them between calls on the same chunk)."""
     if states.size > chunk:
         return np.concatenate([formula_table(model, f, states[lo:lo + chunk], chunk)
                                for lo in range(0, states.size, chunk)])
@@ -82,7 +83,7 @@ def formula_table(model, f, states: np.ndarray, chunk: int = 1 << 16) -> np.ndar
             return ~k[0] | k[1]
         assert isinstance(node, Iff)
         return k[0] == k[1]
-    return fold(f, combine)
+    return fold(f, combine, memo)
 
 
 def ao_table(tree: Tree, states: np.ndarray) -> np.ndarray:
@@ -98,10 +99,14 @@ def ao_table(tree: Tree, states: np.ndarray) -> np.ndarray:
 def _ao_chunk(tree: Tree, states: np.ndarray) -> np.ndarray:
     shapes = tree.shapes()
     memo: dict[int, np.ndarray] = {}
+    shared: dict = {}                           # sub-formulas of the pruned leaves' AO, once
     for i in _shape_order(tree):
         k = tree.kind[i]
         if k == CONDITION:
-            memo[shapes[i]] = ((states >> tree.cond[i]) & 1).astype(bool) == bool(tree.positive[i])
+            if i in tree.ao_override:
+                memo[shapes[i]] = formula_table(tree.model, tree.ao_override[i], states, memo=shared)
+            else:
+                memo[shapes[i]] = ((states >> tree.cond[i]) & 1).astype(bool) == bool(tree.positive[i])
         elif k != ACTION:
             kids = [memo[shapes[c]] for c in tree.children(i) if tree.kind[c] != ACTION]
             if k == SEQUENCE:
@@ -120,6 +125,26 @@ def _shape_order(tree: Tree) -> list[int]:
             seen.add(shapes[i])
             order.append(i)
     return order
+
+
+EXPLICIT_TABLE_WORK = 600_000_000      # 2^n x subtree shapes up to which the tables are built
+
+
+def full_tables(tree: Tree) -> tuple[np.ndarray, np.ndarray] | None:
+    """``(D, selection)`` over all ``2^n`` states, memoised on the tree, or
+    None when that is too much work (:data:`EXPLICIT_TABLE_WORK`)."""
+    cached = getattr(tree, "_btmc_tables", None)
+    if cached is not None:
+        return cached
+    n = len(tree.model.conditions)
+    if n > EXPLICIT_MAX_CONDITIONS or (1 << n) * len(set(tree.shapes())) > EXPLICIT_TABLE_WORK:
+        return None
+    states = np.arange(1 << n, dtype=np.int64)
+    dom = np.ones(states.shape, dtype=bool)
+    for c in tree.model.constraints:
+        dom &= formula_table(tree.model, c.formula, states)
+    tree._btmc_tables = (dom, select_table(tree, states))
+    return tree._btmc_tables
 
 
 def select_table(tree: Tree, states: np.ndarray) -> np.ndarray:
@@ -178,10 +203,12 @@ class PairGraph:
         model = tree.model
         self.n = n = len(model.conditions)
         states = np.arange(1 << n, dtype=np.int64)
-        self.dom = np.ones(states.shape, dtype=bool)
-        for c in model.constraints:
-            self.dom &= formula_table(model, c.formula, states)
-        self.sel = select_table(tree, states)
+        tables = full_tables(tree)
+        if tables is None:
+            tables = (np.ones(states.shape, dtype=bool), select_table(tree, states))
+            for c in model.constraints:
+                tables[0][:] &= formula_table(model, c.formula, states)
+        self.dom, self.sel = tables
         self.ao = ao_table(tree, states) & self.dom
         self.s0 = (self.sel == S0_CODE) & self.dom
         tau = np.ones(len(tree), dtype=np.int64)

@@ -89,8 +89,11 @@ def _where(tree, res) -> str:
     if res.failures:
         nodes = [f.node for f in res.failures if f.node is not None]
         if res.id == "assumption-2":
-            return ", ".join("option %d / node %d" % (f.witness["option"], f.node) for f in res.failures)
-        return ", ".join(tree.describe(k) for k in dict.fromkeys(nodes)) or "-"
+            items = ["option %d / node %d" % (f.witness["option"], f.node) for f in res.failures]
+        else:
+            items = [tree.describe(k) for k in dict.fromkeys(nodes)]
+        more = " ... (%d in all)" % len(items) if len(items) > 4 else ""
+        return (", ".join(items[:4]) + more) or "-"
     if res.undecided:
         return "undecided: %s" % ", ".join(str(x) for x in res.undecided[:8])
     return ""

@@ -48,6 +48,9 @@ class Tree:
         self._conds = list(model.conditions)
         self._children: dict[int, list[int]] = {}
         self._shapes: list[int] | None = None
+        # condition leaves left by --prune-dead: the AO formula of the expansion
+        # they replace (btmc.backchain.build); the And-Or tree uses it
+        self.ao_override: dict[int, object] = {}
 
     # -- construction --------------------------------------------------
     def add(self, kind: int, parent: int, lit: Lit | None = None, action: int = -1) -> int:
@@ -150,7 +153,7 @@ class Tree:
             shapes = [0] * len(self)
             for i in range(len(self) - 1, -1, -1):
                 key = (self.kind[i], self.cond[i], self.positive[i], self.act[i],
-                       tuple(shapes[c] for c in self.children(i)))
+                       tuple(shapes[c] for c in self.children(i)), id(self.ao_override.get(i)))
                 shapes[i] = intern.setdefault(key, len(intern))
             self._shapes = shapes
         return self._shapes

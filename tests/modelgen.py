@@ -65,7 +65,7 @@ def models(draw, max_conditions=8, max_actions=6, disturbances=True):
 def to_yaml(model: Model) -> str:
     """The model as a model file (format version 1)."""
     def lits(xs):
-        return "[" + ", ".join("'%s'" % l for l in xs) + "]"
+        return "[" + ", ".join("'%s'" % str(l) for l in xs) + "]"
     out = ["btmc: 1", "name: %s" % model.name, "conditions:"]
     out += ["  %s: %s" % (c, label) for c, label in model.conditions.items()]
     if model.constraints:

@@ -5,6 +5,7 @@ models."""
 
 from __future__ import annotations
 
+import glob
 import os
 
 import pytest
@@ -40,15 +41,21 @@ def statuses(tree):
     return {c: rep.checks[c].status for c in verdict.CHECK_IDS}, rep
 
 
-@pytest.mark.parametrize("name", ["mobile_manipulator", "fire_alarm", "door_dashed", "door_dotted",
-                                  "exclusive_goals"])
-def test_pruning_keeps_ticks_and_verdicts_on_shipped_models(name):
+REGRESSIONS = sorted(glob.glob(os.path.join(ROOT, "tests", "regressions", "*.yaml")))
+
+
+@pytest.mark.parametrize("path", [model_path(n) for n in ("mobile_manipulator", "fire_alarm", "door_dashed",
+                                                          "door_dotted", "exclusive_goals")] + REGRESSIONS,
+                         ids=os.path.basename)
+def test_pruning_keeps_ticks_and_verdicts(path):
     from btmc.model import load
-    m = load(model_path(name))
+    m = load(path)
     full, pruned = backchain.build(m), backchain.build(m, prune_dead=True)
     same_ticks(full, pruned)
     (a, ra), (b, rb) = statuses(full), statuses(pruned)
     assert a == b
+    from btmc import analysis, mc
+    assert mc.explicit(full).regions == mc.explicit(pruned).regions       # the same S0^AO
     # only dead nodes disappear
     live_full = {action_path(full, k) for k in full.action_nodes if k not in ra.dead_nodes}
     live_pruned = {action_path(pruned, k) for k in pruned.action_nodes if k not in rb.dead_nodes}
