@@ -26,9 +26,9 @@ import z3
 from .analysis import acc, ao_formula, consistent, guaranteed
 from .encode import Encoding, View, mask_of
 from .errors import InternalError
-from .formula import Lit, to_text
+from .formula import Lit
 from .semantics import Semantics, bit_predicate, node_statuses
-from .tree import CONDITION, FAILURE, RUNNING, SEQUENCE, SUCCESS, Tree
+from .tree import CONDITION, FAILURE, RUNNING, SEQUENCE, Tree
 
 HOLDS, FAILS, UNKNOWN = "holds", "fails", "unknown"
 PREMISES = ("goals", "objective-acc", "acc-invariance", "assumption-1", "assumption-2",
@@ -152,25 +152,6 @@ class Checker:
             return "sat", s.model()
         self.stats["unknown"] += 1
         return "unknown", None
-
-    def decide(self, build, validate, exact_only: bool = False):
-        """Local query, then exact: ``(status, witness)``.  ``build(exact)``
-        returns the violation query's terms; ``validate(model, exact)`` turns
-        a solver model into a witness when it replays explicitly, else None."""
-        for exact in ((True,) if exact_only else (False, True)):
-            result, model = self.solve(build(exact), kind="exact" if exact else "local")
-            if result == "unsat":
-                return HOLDS, None
-            if result == "unknown":
-                return UNKNOWN, None
-            witness = validate(model, exact)
-            if witness is not None:
-                return FAILS, witness
-            if exact:
-                raise InternalError("the solver's witness for an exact query does not replay on the "
-                                    "explicit semantics (encoding bug)")
-            self.stats["refined"] += 1
-        raise AssertionError("unreachable")
 
     def decide_batch(self, cid: str, items: list, build, validate, levels=(False, True)) -> dict:
         """:meth:`decide` for many items at once: one query asks whether the
@@ -319,9 +300,16 @@ class Checker:
         terms += [t for _, t in enc.domain(written)]
         return terms
 
-    def premise(self, k: int, v: View) -> list:
-        """``D(s)``, ``sel_k(s)``, ``T_k(s, s')``."""
-        return self.domain() + [v.reach(k, False)] + self.transition(k, v) + v.side
+    def step_states(self, k: int, m, exact) -> tuple[int, int, str] | None:
+        """``(s, s', step)`` from a model of a query about a step of node
+        ``k``, when it replays: ``s`` in D selects ``k`` and ``s -> s'`` is
+        that step (explicit semantics); else None."""
+        v = self.view(k, exact)
+        s, t = self.states(m, v.written, v)
+        step = self.step_of(m)
+        if self.sem.in_domain(s) and self.sem.select(s) == (RUNNING, k) and self.sem.step_ok(s, k, step, t):
+            return s, t, step
+        return None
 
     def describe_state(self, s: int) -> list[str]:
         return self.sem.true_conditions(s)
@@ -511,12 +499,10 @@ class Checker:
             return [v.reach(k, False)] + self.transition(k, v) + violation(k, v), v
 
         def check_model(k, m, exact):
-            v = self.view(k, exact)
-            s, t = self.states(m, v.written, v)
-            step = self.step_of(m)
-            if not (self.sem.in_domain(s) and self.sem.select(s) == (RUNNING, k)
-                    and self.sem.step_ok(s, k, step, t)):
+            found = self.step_states(k, m, exact)
+            if found is None:
                 return None
+            s, t, step = found
             extra = validate(k, s, t, step)
             return None if extra is None else self.witness(k, s, t, step, **extra)
         decided = self.decide_batch(cid, self.live(), build, check_model)
@@ -730,12 +716,10 @@ class Checker:
 
         def validate(pair, m, exact):
             P, k = pair
-            v = self.view(k, exact)
-            s, t = self.states(m, v.written, v)
-            step = self.step_of(m)
-            if not (self.sem.in_domain(s) and self.sem.select(s) == (RUNNING, k)
-                    and self.sem.step_ok(s, k, step, t)):
+            found = self.step_states(k, m, exact)
+            if found is None:
                 return None
+            s, t, step = found
             st_s, reach_s = node_statuses(tree, _bits(s, self.sem.n))
             st_t, reach_t = node_statuses(tree, _bits(t, self.sem.n))
             if reach_s[P] and st_s[P] == FAILURE and reach_t[P] and st_t[P] == RUNNING:

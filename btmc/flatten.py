@@ -29,7 +29,7 @@ from .analysis import acc
 from .encode import Encoding, _and, _not, _or
 from .formula import Lit
 from .semantics import Semantics
-from .tree import CONDITION, FALLBACK, SEQUENCE, Tree
+from .tree import FALLBACK, Tree
 
 
 @dataclass(frozen=True)

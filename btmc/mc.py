@@ -31,10 +31,10 @@ import z3
 
 from .encode import Encoding
 from .errors import InternalError
-from .formula import And, Const, Iff, Implies, Not, Or, Var, conj, fold
+from .formula import And, Const, Iff, Implies, Not, Or, Var, fold
 from .semantics import Semantics, subsets, lits_mask
 from .trace import Step, Trace, validate
-from .tree import ACTION, CONDITION, FALLBACK, RUNNING, SEQUENCE, Tree
+from .tree import ACTION, CONDITION, RUNNING, SEQUENCE, Tree
 
 HOLDS, FAILS, UNKNOWN = "holds", "fails", "unknown"
 EXPLICIT_MAX_CONDITIONS = 22

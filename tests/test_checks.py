@@ -7,8 +7,7 @@ from __future__ import annotations
 import pytest
 import z3
 
-from btmc import backchain, checks, verdict
-from btmc.model import load
+from btmc import checks, verdict
 from btmc.semantics import Semantics
 
 from helpers import ROOT, model_path, run_cli, run_json, tree_of

@@ -133,3 +133,13 @@ def test_theorem_1(model):
     if all(rep.checks[c].status == HOLDS for c in verdict.PREMISES):
         assert rep.convergence.status == HOLDS
         assert rep.convergence.longest <= tree.sum_tau
+
+
+def test_theorem_1_disagreement_is_a_loud_internal_error(capsys, monkeypatch):
+    """If an engine ever contradicted Theorem 1, btmc must say so (exit 4)."""
+    tree = tree_of("door_dashed")
+    fake = mc.explicit(tree)                      # a real lasso, of another model
+    monkeypatch.setattr(mc, "explicit", lambda t, **kw: fake)
+    rc, out, err = run_cli(capsys, "check", model_path("mobile_manipulator"), "--no-progress")
+    assert rc == 4 and out == ""
+    assert "INTERNAL ERROR" in err and "contradicts Theorem 1" in err

@@ -4,10 +4,9 @@ from __future__ import annotations
 
 import os
 
-from btmc import backchain
 from btmc.model import load
 
-from helpers import ROOT, model_path, run_cli, run_json, tree_of
+from helpers import ROOT, model_path, run_cli, run_json
 
 REPAIR = os.path.join(ROOT, "models", "repair")
 

@@ -9,7 +9,7 @@ order (``ordering=out``)."""
 
 from __future__ import annotations
 
-from ..tree import ACTION, CONDITION, FALLBACK, SEQUENCE, Tree
+from ..tree import CONDITION, FALLBACK, SEQUENCE, Tree
 
 COLOURS = {"success": "#7fd17f", "failure": "#f08080", "running": "#ffe066"}
 
