@@ -60,6 +60,12 @@ def acc(tree: Tree, k: int) -> list[Lit]:
     return [s.literal for s in acc_sources(tree, k)]
 
 
+def preconditions(tree: Tree, k: int) -> list[Lit]:
+    """The literals of ``k``'s left siblings: its own preconditions, as built
+    (excluded from ``ACC(k)`` by Definition 7)."""
+    return [tree.literal(c) for c in tree.children(tree.parent[k]) if c != k and tree.literal(c)]
+
+
 def acc_table(tree: Tree) -> list[dict]:
     """Table III: for each action node, its objectives and ACC."""
     rows = []
