@@ -277,7 +277,14 @@ def main(argv=None):
     ap.add_argument("--out", default=None, help="append JSON lines here")
     ap.add_argument("--no-snapshot", action="store_true",
                     help="run btmc from the checkout (default: from a copy of btmc/ made at the start)")
+    ap.add_argument("--report", default=None, metavar="RESULTS.jsonl",
+                    help="run nothing: print the tables and summaries of a results file")
+    ap.add_argument("--min-conditions", type=int, default=0,
+                    help="with --report: rows of gen_family series with fewer conditions are summed up "
+                         "in one line instead of shown")
     args = ap.parse_args(argv)
+    if args.report:
+        return print_report(args.report, args)
     if not args.no_spin and not check_tools():
         return 2
     args.python = args.python or C.default_python()
@@ -366,6 +373,43 @@ def main(argv=None):
                                             for t, n in budget.wall.items()))
     report(records, args)
     return 1 if any("DISAGREE" in r["agree"] for r in records) else 0
+
+
+def print_report(path, args):
+    records, machines = [], []
+    with open(path) as fh:
+        for line in fh:
+            r = json.loads(line)
+            (machines if r.get("kind") == "machine" else records).append(r)
+    for m in machines:
+        print("%s: %s CPUs (%s), %s; %s; %s; btmc %s (sources %s); load average %s; %s" % (
+            m["date"], m["nproc"], m["cpu"], m["mem"], m["python"], m["spin"], m.get("btmc_head"),
+            m.get("btmc_sha256", "-"), m["loadavg"], " ".join(m.get("argv", []))))
+    for series in dict.fromkeys(r["series"] for r in records):
+        rs = [r for r in records if r["series"] == series]
+        print("\n#### series: %s\n" % series)
+        small = [r for r in rs if series != "models" and r["conditions"] < args.min_conditions]
+        if small:
+            def rng(vals, spec=".2f"):
+                vals = [v for v in vals if v is not None]
+                return "-" if not vals else "%s-%s" % (format(min(vals), spec), format(max(vals), spec))
+            agree = sum(1 for r in small if r["agree"] == "yes")
+            print("%d sizes below %d conditions (%d-%d conditions, %d-%d nodes): verdicts agree on %d of %d; "
+                  "SPIN %s s (pan %s s), btmc %s s, explicit engine %s s; SPIN/btmc %s.\n" % (
+                      len(small), args.min_conditions, min(r["conditions"] for r in small),
+                      max(r["conditions"] for r in small), min(r["tree_nodes"] for r in small),
+                      max(r["tree_nodes"] for r in small), agree, len(small),
+                      rng(r["spin"]["total_s"] for r in small if r.get("spin")),
+                      rng(r["spin"]["pan_s"] for r in small if r.get("spin")),
+                      rng(r["btmc"]["wall_s"] for r in small if r.get("btmc")),
+                      rng(r["explicit"]["wall_s"] for r in small if r.get("explicit")),
+                      rng((r.get("ratio_total_wall") for r in small), ".1f")))
+        print(HEADER)
+        for r in rs:
+            if r not in small:
+                print(row(r))
+    report(records, args)
+    return 0
 
 
 def report(records, args):

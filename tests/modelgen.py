@@ -82,3 +82,23 @@ def to_yaml(model: Model) -> str:
         for e in model.disturbances:
             out += ["  %s:" % e.id, "    when: '%s'" % e.when_text, "    effect: %s" % lits(e.effect)]
     return "\n".join(out) + "\n"
+
+
+@st.composite
+def chained_models(draw, max_conditions=8, max_actions=6):
+    """Models biased towards deep backward chaining: every goal and most
+    preconditions are objectives of some action (so the trees have options,
+    left siblings, ACCs and recursion), with constraints, effects, changes and
+    disturbances drawn as in :func:`models`."""
+    base = draw(models(max_conditions, max_actions))
+    names = list(base.conditions)
+    posts = [a.post[0] for a in base.actions]
+    goals = tuple(draw(st.lists(st.sampled_from(posts), min_size=1, max_size=2, unique=True)))
+    actions = []
+    for a in base.actions:
+        extra = draw(st.lists(st.sampled_from(posts), max_size=2, unique=True))
+        pre = tuple(dict.fromkeys(a.pre + tuple(l for l in extra if l.cond not in {x.cond for x in a.post})))
+        pre = tuple(l for l in pre if l.negated() not in pre)
+        actions.append(Action(a.id, a.label, pre, a.post, a.effects, a.changes, a.duration, a.line))
+    return Model(name="chained", conditions=base.conditions, goals=goals, actions=tuple(actions),
+                 constraints=base.constraints, disturbances=base.disturbances, path="<random>")

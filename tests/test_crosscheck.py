@@ -25,7 +25,7 @@ from btmc import backchain, checks, explicit, mc
 from btmc.errors import ResourceLimit
 from btmc.model import load
 
-from modelgen import models, to_yaml
+from modelgen import chained_models, models, to_yaml
 
 EXAMPLES = int(os.environ.get("BTMC_EXAMPLES", "300"))
 MODELS = sorted(glob.glob(os.path.join(os.path.dirname(__file__), "..", "models", "*.yaml")))
@@ -58,6 +58,17 @@ def test_shipped_models_agree(path):
 @settings(max_examples=EXAMPLES, deadline=None, suppress_health_check=list(HealthCheck))
 @given(models())
 def test_random_models_agree(model):
+    try:
+        tree = backchain.build(model, max_nodes=400)
+    except ResourceLimit:
+        return
+    assert_agree(tree)
+
+
+@settings(max_examples=EXAMPLES // 2, deadline=None, suppress_health_check=list(HealthCheck))
+@given(chained_models())
+def test_random_chained_models_agree(model):
+    """Deeper trees: every goal and many preconditions have achievers."""
     try:
         tree = backchain.build(model, max_nodes=400)
     except ResourceLimit:
