@@ -36,7 +36,7 @@ Size presets (series in order of growing tree nodes):
   large    default + (4,6,2,2) 49,145 nodes, goals ladder M=16, 32 (49,121 and 98,241 nodes)
   stress   two shapes that are not log-depth: chain ladder M=25 B=1 P=1, D=25,50,100,150
            (2,526 .. 15,026 nodes; depth grows), wide ladder D=1 B=1 P=1,
-           M=250,500,1000,2000 (1,251 .. 10,001 nodes; goals, hence ACC sizes, grow)
+           M=50,100,150,200,250,500,2000 (251 .. 10,001 nodes; goals, hence ACC sizes, grow)
 
 Budget: within a ladder (depth, goals; converging or conflict), once a run
 times out or crashes, the larger sizes are recorded as "not run".
@@ -75,7 +75,7 @@ PRESETS["default"] = ([("depth", (4, d, 2, 2)) for d in range(1, 6)]
 PRESETS["large"] = PRESETS["default"] + [("depth", (4, 6, 2, 2)), ("goals", (16, 5, 2, 2)),
                                          ("goals", (32, 5, 2, 2))]
 PRESETS["stress"] = ([("chain", (25, d, 1, 1)) for d in (25, 50, 100, 150)]
-                     + [("wide", (m, 1, 1, 1)) for m in (250, 500, 1000, 2000)])
+                     + [("wide", (m, 1, 1, 1)) for m in (50, 100, 150, 200, 250, 500, 2000)])
 
 LADDERS = ("depth", "goals", "chain", "wide")
 FIT_MIN_NODES = 1000       # below, interpreter start-up and fixed costs dominate

@@ -39,7 +39,9 @@ from .tree import ACTION, CONDITION, RUNNING, SEQUENCE, Tree
 HOLDS, FAILS, UNKNOWN = "holds", "fails", "unknown"
 EXPLICIT_MAX_CONDITIONS = 22
 EXPLICIT_MAX_PAIRS = 60_000_000
+EXPLICIT_MAX_DURATION = 10_000         # longer counter chains make the peeling take one round per tick
 S0_CODE, F0_CODE = -1, -2
+MAX_UNROLL = 5000                      # ticks the symbolic engine unrolls at most
 
 
 @dataclass
@@ -589,8 +591,11 @@ def symbolic(tree: Tree, timeout: float | None = None, deadline: float | None = 
     """Bounded model checking over ``sum tau`` ticks (module docstring)."""
     t0 = time.monotonic()
     bound = tree.sum_tau
-    bmc = _BMC(tree)
     res = Convergence(UNKNOWN, "symbolic", bound)
+    if bound > MAX_UNROLL:
+        res.note = ("Theorem 1's bound is %d ticks; the symbolic engine unrolls at most %d" % (bound, MAX_UNROLL))
+        return res
+    bmc = _BMC(tree)
     try:
         outcome = bmc.run(bound, timeout, deadline, progress)
     finally:
@@ -713,6 +718,8 @@ class _BMC:
         self.new_step()
         s.add(self.at("d", 0), self.at("ao", 0), self.cs[0] == 0)
         for d in range(0, bound + 1):
+            if deadline is not None and time.monotonic() > deadline:
+                return None
             if d > 0:
                 self.new_step()
                 s.add(self.transition(d - 1))

@@ -26,6 +26,7 @@ from .tree import Tree
 
 CHECK_IDS = PREMISES + ("convergence",)
 REGIONS_AUTO_MAX_CONDITIONS = 16
+REGIONS_AUTO_MAX_PAIRS = 2_000_000
 
 
 @dataclass
@@ -101,7 +102,8 @@ def choose_engine(tree: Tree, engine: str) -> str:
     if engine != "auto":
         return engine
     n = len(tree.model.conditions)
-    fits = n <= mc.EXPLICIT_MAX_CONDITIONS and mc.explicit_pairs_estimate(tree) <= mc.EXPLICIT_MAX_PAIRS
+    fits = (n <= mc.EXPLICIT_MAX_CONDITIONS and mc.explicit_pairs_estimate(tree) <= mc.EXPLICIT_MAX_PAIRS
+            and max([tree.action(k).duration for k in tree.action_nodes] or [1]) <= mc.EXPLICIT_MAX_DURATION)
     return "explicit" if fits else "symbolic"
 
 
@@ -147,7 +149,8 @@ def _convergence(tree: Tree, premises: list[str], opts: Options, budget: Budget,
     res = CheckResult("convergence")
     n = len(tree.model.conditions)
     all_hold = all(s == HOLDS for s in premises)
-    small = n <= REGIONS_AUTO_MAX_CONDITIONS and choose_engine(tree, "auto") == "explicit"
+    small = (n <= REGIONS_AUTO_MAX_CONDITIONS and choose_engine(tree, "auto") == "explicit"
+             and mc.explicit_pairs_estimate(tree) <= REGIONS_AUTO_MAX_PAIRS)
     want_engine = (not all_hold or opts.confirm or opts.regions == "always"
                    or (opts.regions == "auto" and small))
     conv = None
