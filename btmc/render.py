@@ -18,7 +18,7 @@ def table(headers: list[str], rows: list[list[str]]) -> str:
     widths = [max(len(str(x)) for x in col) for col in zip(headers, *rows)] if rows else \
         [len(h) for h in headers]
     fmt = "  ".join("%%-%ds" % w for w in widths)
-    lines = [fmt % tuple(headers), "  ".join("-" * w for w in widths)]
+    lines = [(fmt % tuple(headers)).rstrip(), "  ".join("-" * w for w in widths)]
     lines += [(fmt % tuple(str(x) for x in r)).rstrip() for r in rows]
     return "\n".join(lines)
 
@@ -148,8 +148,11 @@ def check_text(report) -> str:
                 if "next" in w:
                     lines.append("      next:  {%s}" % ", ".join(w["next"]))
     bad = {k: v for k, v in report.disturbances.items() if v["status"] == "not rejected"}
+    if bad:
+        lines.append("")
+        lines.append("Disturbances the tree does not reject (beside the verdict; --fail-on-disturbance):")
     for k, v in bad.items():
-        lines.append("  [disturbance] %s" % v["message"])
+        lines.append("  [%s] %s" % (k, v["message"]))
     lines.append("")
     lines.append("verdict: %s" % report.verdict.upper())
     return "\n".join(lines) + "\n"
