@@ -337,23 +337,14 @@ class Checker:
     def check_reachable(self) -> list[int]:
         """Reachable: ``D and sel_k`` satisfiable.  Returns the dead nodes.
 
-        When the state space is small enough for :func:`btmc.mc.full_tables`,
-        the tick is evaluated on every state of ``D`` (exhaustive, exact).
-        Otherwise a witness is first built from the subtrees' realisable assignments
+        A witness is first built from the subtrees' realisable assignments
         (every left sibling on the path set to return what lets the tick go
-        on) and checked on the explicit semantics; the nodes where that fails
-        go to the solver in batches (an unsat batch proves all its nodes dead;
-        a model is a witness for one node, validated before it counts)."""
-        from .mc import full_tables
-        tables = full_tables(self.tree)
-        if tables is not None:                      # small state space: enumerate it
-            import numpy as np
-            dom, sel = tables
-            live = set(np.unique(sel[dom]).tolist())
-            for k in self.nodes:
-                self.reachable[k] = HOLDS if k in live else FAILS
-            self.stats["enumerated"] += len(self.nodes)
-            return [k for k in self.nodes if k not in live]
+        on) and checked on the explicit semantics.  For the nodes where that
+        fails: when the state space is small enough for
+        :func:`btmc.mc.full_tables`, the tick is evaluated on every state of
+        ``D`` (exhaustive); otherwise they go to the solver in batches (an
+        unsat batch proves all its nodes dead; a model is a witness for one
+        node, validated before it counts)."""
         rest = []
         for k in self.nodes:
             if self._constructed_witness(k):
@@ -361,6 +352,16 @@ class Checker:
                 self.stats["constructed"] += 1
             else:
                 rest.append(k)
+        from .mc import full_tables
+        tables = full_tables(self.tree) if rest else None
+        if tables is not None:                      # small state space: enumerate it
+            import numpy as np
+            dom, sel = tables
+            live = set(np.unique(sel[dom]).tolist())
+            for k in rest:
+                self.reachable[k] = HOLDS if k in live else FAILS
+            self.stats["enumerated"] += len(rest)
+            return [k for k in rest if k not in live]
         self.progress("reachable", len(self.nodes) - len(rest), len(self.nodes))
 
         coarse = View(self.enc, 0, exact=False)    # every subtree abstracted: cheap, proves most dead nodes
