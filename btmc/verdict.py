@@ -113,6 +113,10 @@ def run_engine(tree: Tree, engine: str, budget: Budget, progress=None, seeds=(),
     from ``seeds`` (witness states of failed premises) looks for a
     counterexample, which is much cheaper on large models."""
     if choose_engine(tree, engine) == "explicit":
+        if engine == "auto" and seeds and mc.explicit_pairs_estimate(tree) > REGIONS_AUTO_MAX_PAIRS:
+            found = mc.guided(tree, list(seeds))      # a large state space: try the cheap search first
+            if found.status == FAILS:
+                return found
         return mc.explicit(tree)
     if seeds:
         found = mc.guided(tree, list(seeds))
