@@ -36,6 +36,9 @@ PREMISES = ("goals", "objective-acc", "acc-invariance", "assumption-1", "assumpt
 MAX_EXPANDED_COMPLETIONS = 1 << 10     # beyond: a quantified deadlock query
 BATCH = 256                            # items per batched query (measured: larger batches solve slower)
 MAX_BATCHES = 8                        # ... unless that makes more batches than this
+MAX_WEIGHT = 8192                      # ... and about this many abstracted subtrees + conditions read
+                                       # (measured: 200 goals side by side, 124 queries in one batch
+                                       # 104 s, in batches of 40 about 2 s each)
 
 
 @dataclass
@@ -199,9 +202,15 @@ class Checker:
         if ms is not None:
             solver.set("timeout", max(1, ms))
         side: dict[int, z3.BoolRef] = {}
+        weight = 0
         for n, item in enumerate(batch):
+            if weight > MAX_WEIGHT:                  # large queries: the rest goes into another batch
+                work.append(batch[n:])
+                batch = batch[:n]
+                break
             g = z3.Bool("#g%d" % n, self.enc.ctx)
             terms, view = build(item, level)
+            weight += len(view.abstracted) + view.leaf_vars.bit_count()
             guards["#g%d" % n] = item
             solver.add(z3.Implies(g, _all(terms, self.enc)))
             for i in view.abstracted:

@@ -8,6 +8,8 @@ from . import analysis, backchain, render
 from .cli import EXIT_OK, dump_json, write_output
 from .model import load
 
+TELEO_AUTO_MAX = 100      # action nodes; the report is quadratic in them (200 rows: 10 s)
+
 
 def add_model_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("model", metavar="MODEL", nargs="?", help="model file (YAML, docs/model-format.md)")
@@ -180,7 +182,7 @@ def register_check(sub) -> None:
                    help="exit 1 when a disturbance is not rejected")
     p.add_argument("--teleo-reactive", choices=("auto", "always", "never"), default="auto",
                    help="also report the teleo-reactive check of the flattened form (Section IV-D); "
-                        "auto: trees with at most 200 action nodes")
+                        "auto: trees with at most %d action nodes" % TELEO_AUTO_MAX)
     p.add_argument("--no-progress", action="store_true", help="no progress display on stderr")
     p.set_defaults(func=cmd_check)
 
@@ -215,7 +217,7 @@ def cmd_check(args) -> int:
                      engine_budget=args.engine_budget)
     try:
         report = V.run(tree, opts)
-        if args.teleo_reactive == "always" or (args.teleo_reactive == "auto" and len(tree.action_nodes) <= 200):
+        if args.teleo_reactive == "always" or (args.teleo_reactive == "auto" and len(tree.action_nodes) <= TELEO_AUTO_MAX):
             from .flatten import teleo_reactive
             live = [k for k in tree.action_nodes if k not in set(report.dead_nodes)]
             report.teleo = teleo_reactive(tree, live, timeout_ms=int(args.timeout * 1000) if args.timeout else None)

@@ -166,12 +166,17 @@ class Encoding:
             return self.false, self.false
         kids = [child_status(c) for c in t.children(i)]
         go = 0 if k == SEQUENCE else 1            # index of the status that lets the tick go on
-        decided, prefix = [], []
-        for st in kids:
-            decided.append(_and(prefix + [st[1 - go]], self))
-            prefix.append(st[go])
-        through = _and(prefix, self)
-        stop = _or(decided, self)
+        # "some child stops the tick": flat within chunks, right-nested across them
+        # (c_1 stops or ... or (c_1..c_16 go on and the rest stops)), so that no
+        # solver's flattening of nested and/or makes it quadratic in the children
+        stop = self.false
+        for lo in range(PREFIX_CHUNK * ((len(kids) - 1) // PREFIX_CHUNK), -1, -PREFIX_CHUNK):
+            decided, prefix = [], []
+            for st in kids[lo:lo + PREFIX_CHUNK]:
+                decided.append(_and(prefix + [st[1 - go]], self))
+                prefix.append(st[go])
+            stop = _or(decided + [_and(prefix + [stop], self)], self)
+        through = _and([st[go] for st in kids], self)
         return (through, stop) if k == SEQUENCE else (stop, through)
 
     def reach(self, i: int) -> z3.BoolRef:
@@ -321,6 +326,9 @@ def _or_all(values) -> int:
 
 
 from z3.z3 import _to_ast_array as _ast_array  # noqa: E402  (the array marshalling z3.And uses)
+
+
+PREFIX_CHUNK = 16     # children per flat chunk of a composite's status (see Encoding.combine)
 
 
 def mk_and(parts, ctx) -> z3.BoolRef:

@@ -179,3 +179,45 @@ def test_json_schema_is_stable(capsys):
         assert res["status"] in ("holds", "fails", "unknown")
         for f in res["failures"]:
             assert {"node", "action", "witness"} <= set(f)
+
+
+def _wide_model(tmp_path, goals: int) -> str:
+    """``goals`` independent goals side by side under the root Sequence."""
+    lines = ["btmc: 1", "name: wide", "conditions:"]
+    lines += ["  g%d: goal %d\n  p%d: pre %d" % (i, i, i, i) for i in range(goals)]
+    lines += ["goals: [%s]" % ", ".join("g%d" % i for i in range(goals)), "actions:"]
+    lines += ["  a%d:\n    pre: [p%d]\n    post: [g%d]\n    duration: 1" % (i, i, i) for i in range(goals)]
+    path = tmp_path / "wide.yaml"
+    path.write_text("\n".join(lines) + "\n")
+    return str(path)
+
+
+def _dag_size(term) -> int:
+    seen, stack, args = set(), [term], 0
+    while stack:
+        t = stack.pop()
+        if t.get_id() not in seen:
+            seen.add(t.get_id())
+            args += t.num_args()
+            stack.extend(t.children())
+    return args
+
+
+def test_composite_status_terms_grow_linearly_with_children(tmp_path):
+    """Table I's Failure of a Sequence with n children, flattened as solvers
+    flatten nested and/or, must stay O(n) (it was O(n^2): 200 goals, one
+    progress batch 104 s)."""
+    from btmc import backchain
+    from btmc.encode import Encoding
+    from btmc.model import load
+    sizes = {}
+    for n in (50, 200):
+        enc = Encoding(backchain.build(load(_wide_model(tmp_path, n))))
+        sizes[n] = _dag_size(z3.simplify(enc.status(0)[1]))
+    assert sizes[200] < 5 * sizes[50], sizes
+
+
+def test_many_goals_side_by_side_are_verified(tmp_path, capsys):
+    rc, data = run_json(capsys, "check", _wide_model(tmp_path, 120), "--json")
+    assert rc == 0 and data["verdict"] == "verified"
+    assert data["checks"]["progress"]["status"] == "holds"
