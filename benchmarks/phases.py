@@ -9,7 +9,7 @@ step with a timer: loading the model, backward chaining (the tree), the
 checker's set-up (encoding, ACC, And-Or), reachability, each premise
 (goals ... deadlock), the disturbance report, convergence (Theorem 1 or an
 engine), the teleo-reactive report (which `btmc check` runs on trees with at
-most 200 action nodes, outside the JSON's `seconds`) and the JSON output.
+most TELEO_AUTO_MAX (100) action nodes, outside the JSON's `seconds`) and the JSON output.
 Prints one Markdown table (seconds per phase, the share of the total).
 
 This uses btmc's internal API (btmc.model.load, btmc.backchain.build,
@@ -76,13 +76,14 @@ def one_run(path):
         for attr, fn in saved.items():
             setattr(Checker, attr, fn)
         verdict._convergence = saved_conv
-    if len(tree.action_nodes) <= 200:
+    from btmc.commands import TELEO_AUTO_MAX
+    if len(tree.action_nodes) <= TELEO_AUTO_MAX:
         try:
             from btmc.flatten import teleo_reactive
             t0 = time.perf_counter()
             live = [k for k in tree.action_nodes if k not in set(report.dead_nodes)]
             report.teleo = teleo_reactive(tree, live)
-            t["teleo-reactive report (<= 200 action nodes)"] = time.perf_counter() - t0
+            t["teleo-reactive report (<= %d action nodes)" % TELEO_AUTO_MAX] = time.perf_counter() - t0
         except ImportError:
             pass
     t0 = time.perf_counter()

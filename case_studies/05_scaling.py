@@ -255,7 +255,7 @@ for ax, key, xlabel in ((axes[0], "tree_nodes", "tree size (nodes)"),
     ax.scatter(*pts(ok, False, "pan_s"), marker=".", s=22, color="#f4a582", label="SPIN, converging (pan only)")
     ax.scatter(*pts(ok, True), marker="^", s=22, color="#9467bd", label="SPIN, conflict (total)")
     xs, ys = [r[key] for r in stopped if r.get(key)], [r["seconds"] for r in stopped if r.get(key)]
-    ax.scatter(xs, ys, marker="x", s=50, color="black", label="SPIN stopped (8 GB memory bound)")
+    ax.scatter(xs, ys, marker="x", s=50, color="black", label="SPIN stopped (memory bound or timeout)")
     ax.scatter(*pts(live, False), marker="s", s=26, color="#1f77b4", label="btmc, converging (live)")
     ax.scatter(*pts(live, True), marker="D", s=22, color="#17becf", label="btmc, conflict (live)")
     if btmc_large:
@@ -281,7 +281,7 @@ fig.legend(handles, labels, fontsize=8, loc="lower center", ncol=4, frameon=Fals
 axes[0].set_title("time against tree size", fontsize=10)
 axes[1].set_title("time against the number of conditions", fontsize=10)
 fig.suptitle("gen_family.py models: btmc (Theorem 1 with Z3) vs SPIN (state search); "
-             "grey dotted line: SPIN's 300 s timeout", fontsize=9)
+             "grey dotted line: 300 s (sizes past the budget drawn there)", fontsize=9)
 fig.tight_layout(rect=(0, 0.1, 1, 1))
 scaling_png = OUT / "scaling.png"
 fig.savefig(scaling_png)
