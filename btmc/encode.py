@@ -36,6 +36,8 @@ import z3
 from .formula import And, Const, Iff, Implies, Lit, Not, Or, Var, fold
 from .tree import ACTION, CONDITION, FALLBACK, SEQUENCE, Tree
 
+PREFIX_CHUNK = 16     # children per flat chunk of a composite's status (see Encoding.combine)
+
 
 def mask_of(model, conditions) -> int:
     return sum(1 << model.index[c] for c in conditions)
@@ -326,9 +328,6 @@ def _or_all(values) -> int:
 
 
 from z3.z3 import _to_ast_array as _ast_array  # noqa: E402  (the array marshalling z3.And uses)
-
-
-PREFIX_CHUNK = 16     # children per flat chunk of a composite's status (see Encoding.combine)
 
 
 def mk_and(parts, ctx) -> z3.BoolRef:
