@@ -139,7 +139,7 @@ def snapshot_btmc(dest_root: str) -> dict:
             "head": head + (" + uncommitted changes in btmc/" if dirty else "")}
 
 
-BTMC_PATH = None      # set by the scripts: where ``import btmc`` finds the package (default: the checkout)
+BTMC_PATH = None      # set by start(): where ``import btmc`` finds the package (default: the checkout)
 
 
 def btmc_run(model: str, extra=(), timeout: float = 600, mem_cap_mb: float | None = 8192,
@@ -231,3 +231,23 @@ def machine(python: str | None = None) -> dict:
     return {"date": time.strftime("%Y-%m-%d %H:%M:%S %Z"), "nproc": os.cpu_count(), "cpu": cpu,
             "mem": mem, "os": platform.platform(), "python": _cmd_out([python, "--version"]),
             "spin": spin, "gcc": gcc, "loadavg": loadavg()}
+
+
+def start(python: str | None, work: str, no_snapshot: bool, out_path: str | None):
+    """A sweep's set-up: the machine's description, btmc snapshotted into
+    ``work`` (unless ``no_snapshot``: the checkout as it is), and the results
+    file opened for appending with the machine line first.  Returns
+    ``(machine, file or None)``."""
+    global BTMC_PATH
+    mach = machine(python)
+    if not no_snapshot:
+        snap = snapshot_btmc(os.path.join(work, "btmc-snapshot"))
+        BTMC_PATH = snap["pythonpath"]
+        mach.update(btmc_sha256=snap["sha256"], btmc_head=snap["head"], btmc_path=snap["pythonpath"])
+    else:
+        mach.update(btmc_head=_cmd_out(["git", "-C", ROOT, "rev-parse", "--short", "HEAD"]), btmc_path=ROOT)
+    out = open(out_path, "a") if out_path else None
+    if out:
+        out.write(json.dumps(dict(mach, kind="machine", argv=sys.argv[1:])) + "\n")
+        out.flush()
+    return mach, out

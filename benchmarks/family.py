@@ -264,18 +264,7 @@ def main(argv=None):
         variants = [False]
     if args.conflict_only:
         variants = [True]
-    mach = C.machine(args.python)
-    if not args.no_snapshot:
-        snap = C.snapshot_btmc(os.path.join(work, "btmc-snapshot"))
-        C.BTMC_PATH = snap["pythonpath"]
-        mach.update(btmc_sha256=snap["sha256"], btmc_head=snap["head"], btmc_path=snap["pythonpath"])
-    else:
-        mach.update(btmc_head=C._cmd_out(["git", "-C", C.ROOT, "rev-parse", "--short", "HEAD"]),
-                    btmc_path=C.ROOT)
-    out = open(args.out, "a") if args.out else None
-    if out:
-        out.write(json.dumps(dict(mach, kind="machine", argv=sys.argv[1:])) + "\n")
-        out.flush()
+    mach, out = C.start(args.python, work, args.no_snapshot, args.out)
     print("btmc family benchmark, %s; %s CPUs, %s, %s; load average %s" % (
         mach["date"], mach["nproc"], mach["mem"], mach["python"], mach["loadavg"]))
     print("btmc %s (sources %s) from %s; models in %s\n" % (

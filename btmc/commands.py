@@ -277,7 +277,6 @@ def cmd_trace_show(args) -> int:
     import os
     from . import trace as T
     from .errors import InputError
-    from .semantics import Semantics
     try:
         with open(args.file, encoding="utf-8") as fh:
             data = json.load(fh)
@@ -291,23 +290,10 @@ def cmd_trace_show(args) -> int:
     model = load(model_path)
     tree = backchain.build(model, max_nodes=args.max_nodes)
     tr = T.from_json(data, tree, args.file)
-    sem = Semantics(tree)
-    rows = []
-    prev = None
-    for i, st in enumerate(tr.steps):
-        status, k = sem.select(st.state)
-        what = "start: {%s}" % ", ".join(sem.true_conditions(st.state)) if prev is None else \
-            _diff(model, prev, st.state)
-        rows.append([i, ("%s (node %d)" % (tree.label(k), k)) if k is not None else status.upper(),
-                     st.counter, st.step or "-", what])
-        prev = st.state
     lines = ["trace: %s, %s (%s), model %s" % (args.file, tr.kind, tr.check, model.name)]
     if isinstance(data, dict) and data.get("model_sha256") and data["model_sha256"] != model.sha256:
         lines.append("warning: the model file changed since the trace was written")
-    lines.append(render.table(["tick", "action", "counter", "step", "what changed"], rows))
-    if tr.kind == "lasso" and tr.cycle_start is not None:
-        lines.append("the step after tick %d returns to tick %d: the cycle repeats forever"
-                     % (len(tr.steps) - 1, tr.cycle_start))
+    lines.append(render.trace_text(tr, tree))
     if tr.message:
         lines.append(tr.message)
     problems = T.validate(tr, tree) if tr.kind != "simulation" else []
@@ -315,12 +301,6 @@ def cmd_trace_show(args) -> int:
         lines.append("INVALID: %s" % p)
     write_output(None, "\n".join(lines) + "\n")
     return 1 if problems else EXIT_OK
-
-
-def _diff(model, s: int, t: int) -> str:
-    names = list(model.conditions)
-    parts = [("+" if t >> i & 1 else "-") + c for i, c in enumerate(names) if (s ^ t) >> i & 1]
-    return " ".join(parts) or "(no change)"
 
 
 # ---------------------------------------------------------------------------

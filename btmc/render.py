@@ -156,3 +156,26 @@ def check_text(report) -> str:
     lines.append("")
     lines.append("verdict: %s" % report.verdict.upper())
     return "\n".join(lines) + "\n"
+
+
+def trace_text(trace, tree: Tree) -> str:
+    """A trace as ``btmc trace show`` prints it: per tick the selected action
+    node, the counter, the step and what changed; for a lasso, where the cycle
+    starts again."""
+    from .semantics import Semantics
+    sem, names = Semantics(tree), list(tree.model.conditions)
+    rows, prev = [], None
+    for i, st in enumerate(trace.steps):
+        status, k = sem.select(st.state)
+        if prev is None:
+            what = "start: {%s}" % ", ".join(sem.true_conditions(st.state))
+        else:
+            what = " ".join(("+" if st.state >> b & 1 else "-") + c for b, c in enumerate(names)
+                            if (prev ^ st.state) >> b & 1) or "(no change)"
+        rows.append([i, tree.describe(k) if k is not None else status.upper(), st.counter, st.step or "-", what])
+        prev = st.state
+    text = table(["tick", "action", "counter", "step", "what changed"], rows)
+    if trace.kind == "lasso" and trace.cycle_start is not None:
+        text += ("\nthe step after tick %d returns to tick %d: the cycle repeats forever"
+                 % (len(trace.steps) - 1, trace.cycle_start))
+    return text

@@ -35,45 +35,10 @@
 # %%
 import json
 import math
-import os
-import tempfile
-from pathlib import Path
 
-import btmc
+from btmc.casestudy import setup, show
 
-
-def find_root() -> Path:
-    """The btmc checkout (the directory holding models/)."""
-    env = os.environ.get("BTMC_ROOT")
-    here = Path.cwd().resolve()
-    candidates = ([Path(env)] if env else []) + [here, *here.parents,
-                                                 Path(btmc.__file__).resolve().parents[1]]
-    for c in candidates:
-        if (c / "models" / "mobile_manipulator.yaml").is_file():
-            return c
-    raise FileNotFoundError("cannot find the btmc checkout (models/); set BTMC_ROOT")
-
-
-ROOT = find_root()
-os.chdir(ROOT)
-OUT = Path(os.environ.get("BTMC_CASE_OUT") or tempfile.mkdtemp(prefix="btmc-case02-"))
-OUT.mkdir(parents=True, exist_ok=True)
-
-
-def show(path: Path) -> None:
-    """Display a picture inline in Jupyter; print its path elsewhere."""
-    try:
-        from IPython import get_ipython
-        if get_ipython() is not None:
-            from IPython.display import Image, display
-            display(Image(filename=str(path)))
-            return
-    except ImportError:
-        pass
-    print("picture:", path)
-
-
-print("outputs in", OUT)
+ROOT, OUT = setup("case02")
 
 # %% [markdown]
 # ## The two models
@@ -132,10 +97,10 @@ assert dotted_drop[24] == ["in_safe_area"], dotted_drop
 
 # %% [markdown]
 # ## The dashed placement: `btmc check`
-
-Four checks fail, all at node 36, and the regions show the damage: of the 603 states of the
-And-Or region, at least 120 do not converge (`|ROA| = 483`), so Theorem 1's promise `S0^AO ⊆ ROA` is
-really broken, not just unproven.
+#
+# Four checks fail, all at node 36, and the regions show the damage: of the 603 states of the
+# And-Or region, at least 120 do not converge (`|ROA| = 483`), so Theorem 1's promise `S0^AO ⊆ ROA` is
+# really broken, not just unproven.
 
 # %%
 from btmc import verdict
@@ -188,34 +153,10 @@ show(dashed_png)
 # again, which makes *Drop Object* run again.
 
 # %%
-from btmc.semantics import Semantics
-
-names = list(dashed_model.conditions)
-
-
-def trace_table(trace, tree) -> str:
-    """``btmc trace show``: tick, selected action, counter, step, what changed."""
-    sem = Semantics(tree)
-    rows, prev = [], None
-    for i, st in enumerate(trace.steps):
-        status, k = sem.select(st.state)
-        if prev is None:
-            what = "start: {%s}" % ", ".join(sem.true_conditions(st.state))
-        else:
-            what = " ".join(("+" if st.state >> b & 1 else "-") + c for b, c in enumerate(names)
-                            if (prev ^ st.state) >> b & 1) or "(no change)"
-        rows.append([i, tree.describe(k) if k is not None else status.upper(), st.counter,
-                     st.step or "-", what])
-        prev = st.state
-    text = table(["tick", "action", "counter", "step", "what changed"], rows)
-    if trace.kind == "lasso":
-        text += "\nthe step after tick %d returns to tick %d: the cycle repeats forever" % (
-            len(trace.steps) - 1, trace.cycle_start)
-    return text
-
+from btmc.render import trace_text
 
 assert lasso.kind == "lasso"
-print(trace_table(lasso, dashed))
+print(trace_text(lasso, dashed))
 print(lasso.message)
 
 # %% [markdown]

@@ -33,45 +33,10 @@
 # %%
 import json
 import math
-import os
-import tempfile
-from pathlib import Path
 
-import btmc
+from btmc.casestudy import setup, show
 
-
-def find_root() -> Path:
-    """The btmc checkout (the directory holding models/)."""
-    env = os.environ.get("BTMC_ROOT")
-    here = Path.cwd().resolve()
-    candidates = ([Path(env)] if env else []) + [here, *here.parents,
-                                                 Path(btmc.__file__).resolve().parents[1]]
-    for c in candidates:
-        if (c / "models" / "mobile_manipulator.yaml").is_file():
-            return c
-    raise FileNotFoundError("cannot find the btmc checkout (models/); set BTMC_ROOT")
-
-
-ROOT = find_root()
-os.chdir(ROOT)
-OUT = Path(os.environ.get("BTMC_CASE_OUT") or tempfile.mkdtemp(prefix="btmc-case03-"))
-OUT.mkdir(parents=True, exist_ok=True)
-
-
-def show(path: Path) -> None:
-    """Display a picture inline in Jupyter; print its path elsewhere."""
-    try:
-        from IPython import get_ipython
-        if get_ipython() is not None:
-            from IPython.display import Image, display
-            display(Image(filename=str(path)))
-            return
-    except ImportError:
-        pass
-    print("picture:", path)
-
-
-print("outputs in", OUT)
+ROOT, OUT = setup("case03")
 
 # %% [markdown]
 # ## `btmc check`
@@ -102,37 +67,13 @@ assert report.checks["acc-invariance"].status == "fails"
 # ## The chattering lasso
 
 # %%
-from btmc.semantics import Semantics
-
-names = list(model.conditions)
-sem = Semantics(tree)
-
-
-def trace_table(trace, tree) -> str:
-    """``btmc trace show``: tick, selected action, counter, step, what changed."""
-    rows, prev = [], None
-    for i, st in enumerate(trace.steps):
-        status, k = sem.select(st.state)
-        if prev is None:
-            what = "start: {%s}" % ", ".join(sem.true_conditions(st.state))
-        else:
-            what = " ".join(("+" if st.state >> b & 1 else "-") + c for b, c in enumerate(names)
-                            if (prev ^ st.state) >> b & 1) or "(no change)"
-        rows.append([i, tree.describe(k) if k is not None else status.upper(), st.counter,
-                     st.step or "-", what])
-        prev = st.state
-    text = table(["tick", "action", "counter", "step", "what changed"], rows)
-    if trace.kind == "lasso":
-        text += "\nthe step after tick %d returns to tick %d: the cycle repeats forever" % (
-            len(trace.steps) - 1, trace.cycle_start)
-    return text
-
+from btmc.render import trace_text
 
 kinds = [cx.kind for cx in report.convergence.counterexamples]
 print("counterexamples:", ", ".join(kinds))
 lasso = next(cx for cx in report.convergence.counterexamples if cx.kind == "lasso")
 print()
-print(trace_table(lasso, tree))
+print(trace_text(lasso, tree))
 print(lasso.message)
 
 # %% [markdown]

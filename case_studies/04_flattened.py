@@ -36,45 +36,11 @@
 
 # %%
 import json
-import os
-import tempfile
 from pathlib import Path
 
-import btmc
+from btmc.casestudy import setup, show
 
-
-def find_root() -> Path:
-    """The btmc checkout (the directory holding models/)."""
-    env = os.environ.get("BTMC_ROOT")
-    here = Path.cwd().resolve()
-    candidates = ([Path(env)] if env else []) + [here, *here.parents,
-                                                 Path(btmc.__file__).resolve().parents[1]]
-    for c in candidates:
-        if (c / "models" / "mobile_manipulator.yaml").is_file():
-            return c
-    raise FileNotFoundError("cannot find the btmc checkout (models/); set BTMC_ROOT")
-
-
-ROOT = find_root()
-os.chdir(ROOT)
-OUT = Path(os.environ.get("BTMC_CASE_OUT") or tempfile.mkdtemp(prefix="btmc-case04-"))
-OUT.mkdir(parents=True, exist_ok=True)
-
-
-def show(path: Path) -> None:
-    """Display a picture inline in Jupyter; print its path elsewhere."""
-    try:
-        from IPython import get_ipython
-        if get_ipython() is not None:
-            from IPython.display import Image, display
-            display(Image(filename=str(path)))
-            return
-    except ImportError:
-        pass
-    print("picture:", path)
-
-
-print("outputs in", OUT)
+ROOT, OUT = setup("case04")
 
 # %% [markdown]
 # ## 1. The flattened form (Fig. 9)
@@ -113,7 +79,6 @@ for r in rows:
 # free path to the object. Green: Success, red: Failure, yellow: Running, white: not ticked.
 
 # %%
-from btmc.export import picture
 from btmc.formula import Lit
 from btmc.tree import ACTION, CONDITION, FALLBACK, SEQUENCE, Tree, tick
 

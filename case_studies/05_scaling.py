@@ -33,50 +33,16 @@
 # %%
 import csv
 import json
-import os
 import subprocess
 import sys
-import tempfile
 import time
 from pathlib import Path
 
-import btmc
+from btmc.casestudy import setup, show
 
-
-def find_root() -> Path:
-    """The btmc checkout (the directory holding models/)."""
-    env = os.environ.get("BTMC_ROOT")
-    here = Path.cwd().resolve()
-    candidates = ([Path(env)] if env else []) + [here, *here.parents,
-                                                 Path(btmc.__file__).resolve().parents[1]]
-    for c in candidates:
-        if (c / "models" / "mobile_manipulator.yaml").is_file():
-            return c
-    raise FileNotFoundError("cannot find the btmc checkout (models/); set BTMC_ROOT")
-
-
-ROOT = find_root()
-os.chdir(ROOT)
-OUT = Path(os.environ.get("BTMC_CASE_OUT") or tempfile.mkdtemp(prefix="btmc-case05-"))
-OUT.mkdir(parents=True, exist_ok=True)
+ROOT, OUT = setup("case05")
 DATA = ROOT / "case_studies" / "data"
 GEN = DATA / "gen_family.py"          # a copy of ../shared/bench/gen_family.py
-
-
-def show(path: Path) -> None:
-    """Display a picture inline in Jupyter; print its path elsewhere."""
-    try:
-        from IPython import get_ipython
-        if get_ipython() is not None:
-            from IPython.display import Image, display
-            display(Image(filename=str(path)))
-            return
-    except ImportError:
-        pass
-    print("picture:", path)
-
-
-print("outputs in", OUT)
 
 # %% [markdown]
 # ## btmc, measured live

@@ -62,6 +62,14 @@ def test_notebook_in_sync_with_source(name):
                 "%s.ipynb stores outputs: regenerate it from the .py" % name
 
 
+@pytest.mark.parametrize("name", NAMES)
+def test_source_runs_as_a_plain_script(name):
+    """The percent-format source is valid Python too (``python case_studies/NN.py``):
+    markdown cells are comments all the way down."""
+    path = CASES / (name + ".py")
+    compile(path.read_text(encoding="utf-8"), str(path), "exec")
+
+
 def _snapshot() -> dict[str, float]:
     return {str(p.relative_to(CASES)): p.stat().st_mtime for p in CASES.rglob("*")}
 
