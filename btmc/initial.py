@@ -25,7 +25,6 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass
 
-from .analysis import ao_formula
 from .errors import InternalError
 from .formula import And, Const, Iff, Implies, Not, Or, Var, fold
 from .results import CheckResult, Failure, RunWitness
@@ -267,8 +266,7 @@ def check(tree, deadline: float | None = None, progress=None, max_pairs: int = M
         res.note = ("the initial formula has more than %d states; the explicit search enumerates "
                     "them one by one" % MAX_INITIAL_STATES)
         return res
-    ao = bit_predicate(model, tree.ao_formula() if hasattr(tree, "ao_formula") else ao_formula(tree))
-    inside = sum(1 for s in starts if ao(s))
+    inside = sum(1 for s in starts if sem.in_and_or(s))
     res.extra["initial_states"] = len(starts)
     res.extra["in_S0_AO"] = inside == len(starts)
     found = explore(sem, starts, bound, deadline, max_pairs, progress)

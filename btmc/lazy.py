@@ -2,22 +2,26 @@
 
 A tick from one state enters only the nodes it reaches, so a check that
 follows runs from a start (the ``from-initial`` check, docs/spec.md section
-6b) needs only those nodes, even when the whole tree has 10^9 nodes (the
-IPC-2000 4-block blocksworld).  :class:`LazyTree` is that tree, implicit:
+6b) needs only those nodes, even when the whole tree has 10^10 nodes (the
+IPC ferry with 10 locations).  :class:`LazyTree` is that tree, implicit:
 
 * the subtree Algorithm 1 builds for a literal depends only on the literal
   and a small *context*: the literals of the PPAs above it that it can reach
   (the recursion guard of docs/spec.md section 2), and, with ``prune_dead``,
   the literals guaranteed on its path (:func:`btmc.backchain.build`'s dead-
-  expansion pruning).  Sizes, sums of durations and per-state tick results are
-  memoised on (literal, context), exactly as :func:`btmc.backchain.tree_size`
-  counts;
+  expansion pruning).  A PPA is the key ``(literal, path, guaranteed)`` of
+  :mod:`btmc.treesize`, literals as bit positions and sets as bit masks;
+  sizes, action nodes and sums of durations are memoised on it, exactly as
+  :func:`btmc.treesize.count` counts;
 * node numbers are the DFS numbers :func:`btmc.backchain.build` gives (root
   0, children left to right): a node's number is its parent's plus one plus
   the sizes of its left siblings, so the numbers, the progress order and the
   counter reset of docs/spec.md section 4 are those of the built tree
   (tests/test_lazy.py compares them on every state of small trees);
-* nothing recurses: every walk is a trampoline over generators.
+* whether a state lies in ``S0^AO`` (Definition 9) is evaluated in that
+  state, on the And-Or tree's memo keys, without writing the formula (which
+  is exponential in the depth);
+* nothing recurses: every walk keeps its own stack.
 
 :class:`LazySemantics` is :class:`btmc.semantics.Semantics` with the tick of
 the implicit tree, so traces, validation and the explorer of
@@ -29,173 +33,175 @@ from __future__ import annotations
 from functools import lru_cache
 
 from .backchain import FullAO, achievers
-from .formula import Lit, conj
-from .implication import add, implications
+from .formula import conj
 from .model import Model
-from .semantics import Bits, Semantics
+from .semantics import Semantics
+from .treesize import LiteralGraph
 from .vocabulary import Tick
 
 SUCCESS, FAILURE, RUNNING = Tick
-
-
-def trampoline(gen):
-    """Run a generator that yields sub-generators and receives their results,
-    without Python recursion; returns the outermost result."""
-    stack, value = [gen], None
-    while stack:
-        try:
-            child = stack[-1].send(value)
-        except StopIteration as stop:
-            stack.pop()
-            value = stop.value
-            continue
-        stack.append(child)
-        value = None
-    return value
+_PASS, _FAIL = (SUCCESS, None, None), (FAILURE, None, None)
 
 
 class LazyTree:
-    """The tree :func:`btmc.backchain.build` would build from ``model``, implicit."""
+    """The tree :func:`btmc.backchain.build` would build from ``model``, implicit.
+
+    A child of a Sequence is an ``int`` (a literal left as a condition leaf)
+    or a key tuple (a literal expanded into a PPA)."""
 
     def __init__(self, model: Model, prune_dead: bool = False):
         self.model = model
         self.prune_dead = prune_dead
         self.ach = achievers(model)
+        self.g = LiteralGraph(model, self.ach)
         self.recursion: list = []                 # not tracked without building
         self.ao_override: dict = {}
-        self._reach: dict[Lit, frozenset] = {}
+        self._tau = [a.duration for a in model.actions]
         self._count: dict[tuple, tuple[int, int, int]] = {}    # key -> (nodes, action nodes, sum tau)
         self._actions: dict[int, int] = {}        # action node number -> action index (those met so far)
-        self._full_ao = FullAO(model, self.ach)
-        # what D says about literals, as the builder prunes with it (btmc.implication)
-        self._start, self._implied = implications(model) if prune_dead else (frozenset(), {})
-        root = trampoline(self._count_items(self._goal_items()))
-        self.nodes, self.action_count, self.sum_tau = 1 + root[0], root[1], root[2]
+        self._goals = self._goal_children()
+        nodes, acts, tau = self._count_children(self._goals)
+        self.nodes, self.action_count, self.sum_tau = 1 + nodes, acts, tau
 
     # -- structure --------------------------------------------------------
     def __len__(self) -> int:
         return self.nodes
 
-    def reach(self, lit: Lit) -> frozenset:
-        """``lit`` and every literal its achievers' preconditions lead to."""
-        if lit not in self._reach:
-            seen, todo = {lit}, [lit]
-            while todo:
-                for a in self.ach.get(todo.pop(), ()):
-                    for p in self.model.actions[a].pre:
-                        if p not in seen:
-                            seen.add(p)
-                            todo.append(p)
-            self._reach[lit] = frozenset(seen)
-        return self._reach[lit]
+    def _goal_children(self) -> list:
+        """The root Sequence's children (``btmc.treesize._sequence``, kept in order)."""
+        g, prune = self.g, self.prune_dead
+        out, guard, blocked = [], g.units if prune else 0, False
+        for b in (g.bit(goal) for goal in self.model.goals):
+            leaf = not g.ach[b] or (prune and (blocked or guard >> b & 1))
+            out.append(b if leaf else (b, 0, guard & g.rel[b] if prune else 0))
+            if prune:
+                blocked = blocked or bool(guard >> (b ^ 1) & 1)
+                guard |= 1 << b | g.imp[b]
+        return out
 
-    def _items(self, lits, ppa: frozenset, guaranteed: frozenset) -> list[tuple]:
-        """The literal children of a Sequence, each with its context (what
-        :func:`btmc.backchain._sequence_items` gives each child)."""
-        items, blocked = [], False
-        for lit in lits:
-            items.append(self._key(lit, ppa, guaranteed, blocked))
-            if self.prune_dead:
-                blocked = blocked or lit.negated() in guaranteed
-                guaranteed = add(guaranteed, lit, self._implied)
-        return items
+    def options(self, key: tuple) -> list[tuple[int, list]]:
+        """The PPA's options in order: (action index, its precondition children).
+        The same cases as ``btmc.treesize._pruned_children``: a precondition is
+        a leaf when nothing achieves it, it is a PPA literal above, or (pruning)
+        it is guaranteed or follows an impossible one."""
+        g = self.g
+        b, path, guard = key
+        inner = path | 1 << b
+        prune = self.prune_dead
+        inner_guard = guard | 1 << (b ^ 1) | g.imp[b ^ 1] if prune else 0
+        out = []
+        for a in g.ach[b]:
+            gd, blocked, kids = inner_guard, False, []
+            for p in g.pre[a]:
+                if not g.ach[p] or inner >> p & 1 or (prune and (blocked or gd >> p & 1)):
+                    kids.append(p)
+                else:
+                    kids.append((p, inner & g.reach[p], gd & g.rel[p] if prune else 0))
+                if prune:
+                    blocked = blocked or bool(gd >> (p ^ 1) & 1)
+                    gd |= 1 << p | g.imp[p]
+            out.append((a, kids))
+        return out
 
-    def _goal_items(self) -> list[tuple]:
-        return self._items(self.model.goals, frozenset(), self._start)
+    def size(self, child) -> int:
+        return 1 if child.__class__ is int else self._count[child][0]
 
-    def _key(self, lit: Lit, ppa: frozenset, guaranteed: frozenset, blocked: bool) -> tuple:
-        """(literal, the PPA literals and guaranteed literals that matter below it, blocked)."""
-        r = self.reach(lit)
-        if not self.prune_dead:
-            return (lit, ppa & r, frozenset(), False)
-        relevant = guaranteed & (r | {x.negated() for x in r})
-        return (lit, ppa & r, relevant, blocked)
+    # -- counting (sizes, action nodes, sum tau), post-order ------------------
+    def _count_children(self, children: list) -> tuple[int, int, int]:
+        count = self._count
+        stack = [c for c in children if c.__class__ is tuple]
+        while stack:
+            key = stack[-1]
+            if key in count:
+                stack.pop()
+                continue
+            opts = self.options(key)
+            missing = [c for _, kids in opts for c in kids if c.__class__ is tuple and c not in count]
+            if missing:
+                stack.extend(missing)
+                continue
+            stack.pop()
+            nodes, acts, tau = 2, 0, 0                   # the Fallback and its condition
+            for a, kids in opts:
+                n, k, t = self._sum(kids)
+                nodes, acts, tau = nodes + 2 + n, acts + 1 + k, tau + self._tau[a] + t
+            count[key] = (nodes, acts, tau)
+        return self._sum(children)
 
-    def expanded(self, key: tuple) -> bool:
-        """Does Algorithm 1 expand this literal into a PPA (else it is a condition leaf)?"""
-        lit, ppa, guaranteed, blocked = key
-        cut = self.prune_dead and (blocked or lit in guaranteed)
-        return lit in self.ach and lit not in ppa and not cut
-
-    def options(self, key: tuple) -> list[tuple[int, list[tuple]]]:
-        """The PPA's options: (action index, the keys of its preconditions)."""
-        lit, ppa, guaranteed, _ = key
-        inner_ppa = ppa | {lit}
-        inner = add(guaranteed, lit.negated(), self._implied) if self.prune_dead else guaranteed
-        return [(a, self._items(self.model.actions[a].pre, inner_ppa, inner)) for a in self.ach[lit]]
-
-    # -- counting (sizes, action nodes, sum tau) ----------------------------
-    def _count_items(self, items):
-        total = [0, 0, 0]
-        for key in items:
-            sub = yield self._count_key(key)
-            total = [x + y for x, y in zip(total, sub)]
-        return tuple(total)
-
-    def _count_key(self, key):
-        if key in self._count:
-            return self._count[key]
-        if not self.expanded(key):
-            self._count[key] = (1, 0, 0)
-            return self._count[key]
-        total = [2, 0, 0]                                # the Fallback and its condition
-        for a, pres in self.options(key):
-            sub = yield self._count_items(pres)
-            total = [total[0] + 2 + sub[0], total[1] + 1 + sub[1],
-                     total[2] + self.model.actions[a].duration + sub[2]]
-        self._count[key] = tuple(total)
-        return self._count[key]
-
-    def size(self, key: tuple) -> int:
-        return trampoline(self._count_key(key))[0]
+    def _sum(self, children: list) -> tuple[int, int, int]:
+        nodes = acts = tau = 0
+        for c in children:
+            if c.__class__ is int:
+                nodes += 1
+            else:
+                n, k, t = self._count[c]
+                nodes, acts, tau = nodes + n, acts + k, tau + t
+        return nodes, acts, tau
 
     # -- the tick --------------------------------------------------------
-    def tick(self, values) -> tuple[Tick, int | None, int | None]:
+    def tick(self, s: int) -> tuple[Tick, int | None, int | None]:
         """``(root status, running action node, its action index)`` in the
-        state ``values`` (indexable by condition index), by Table I."""
+        state ``s`` (bit ``i``: condition ``i``), by Table I."""
         memo: dict[tuple, tuple] = {}
-        status, rel, act = trampoline(self._tick_seq(self._goal_items(), values, memo, 1, None))
-        if rel is None:
-            return status, None, None
-        self._actions[rel] = act
+        for key in self._goals:
+            if key.__class__ is tuple:
+                self._tick_key(key, s, memo)
+        status, rel, act = self._sequence(self._goals, s, memo, 1, None)
+        if rel is not None:
+            self._actions[rel] = act
         return status, rel, act
 
-    def _holds(self, lit: Lit, values) -> bool:
-        return bool(values[self.model.index[lit.cond]]) == lit.positive
+    @staticmethod
+    def _holds(b: int, s: int) -> bool:
+        return (s >> (b >> 1) & 1) != (b & 1)
 
-    def _tick_seq(self, items, values, memo, offset: int, action: int | None):
-        """A Sequence whose children start at node ``offset``: the literal
-        ``items``, then (an option) the action node.  Returns (status, running
-        node number, action index)."""
-        for key in items:
-            status, rel, act = yield self._tick_key(key, values, memo)
+    def _sequence(self, children, s: int, memo: dict, offset: int, action: int | None):
+        """A Sequence whose children start at node ``offset``: the ``children``,
+        then (an option) the action node.  Every key child is in ``memo`` or
+        returned as ``(None, key, None)``: tick it first."""
+        for c in children:
+            if c.__class__ is int:
+                out = _PASS if self._holds(c, s) else _FAIL
+            else:
+                out = memo.get(c)
+                if out is None:
+                    return None, c, None
+            status, rel, act = out
             if status != SUCCESS:
                 return status, None if rel is None else offset + rel, act
-            offset += self.size(key)
+            offset += self.size(c)
         if action is not None:
             return RUNNING, offset, action
-        return SUCCESS, None, None
+        return _PASS
 
-    def _tick_key(self, key, values, memo):
-        """The subtree of ``key`` ticked: (status, running node relative to the
-        subtree's root, action index); memoised per state."""
-        if key in memo:
-            return memo[key]
-        lit = key[0]
-        if self._holds(lit, values):
-            out = (SUCCESS, None, None)                 # a leaf, or a PPA whose condition holds
-        elif not self.expanded(key):
-            out = (FAILURE, None, None)
-        else:
-            out, offset = (FAILURE, None, None), 2
-            for a, pres in self.options(key):
-                status, run, act = yield self._tick_seq(pres, values, memo, offset + 1, a)
+    def _tick_key(self, key: tuple, s: int, memo: dict) -> None:
+        """Tick the PPA ``key`` into ``memo``: (status, running node relative to
+        the PPA's root, action index), its descendants first."""
+        stack = [key]
+        while stack:
+            k = stack[-1]
+            if k in memo:
+                stack.pop()
+                continue
+            if self._holds(k[0], s):
+                memo[k] = _PASS                          # the PPA's condition holds
+                stack.pop()
+                continue
+            out, offset, pending = _FAIL, 2, None
+            for a, kids in self.options(k):
+                status, run, act = self._sequence(kids, s, memo, offset + 1, a)
+                if status is None:
+                    pending = run
+                    break
                 if status != FAILURE:
                     out = (status, run, act)
                     break
-                offset += 2 + sum(self.size(k) for k in pres)
-        memo[key] = out
-        return out
+                offset += 2 + sum(self.size(c) for c in kids)
+            if pending is not None:
+                stack.append(pending)
+                continue
+            memo[k] = out
+            stack.pop()
 
     # -- naming nodes met by ticks ---------------------------------------
     def action(self, k: int):
@@ -208,10 +214,58 @@ class LazyTree:
         return "%s (node %d)" % (self.label(k), k)
 
     # -- And-Or (Definition 9) -------------------------------------------
+    def in_ao(self, s: int) -> bool:
+        """Does ``s`` satisfy ``AO``?  The And-Or tree of a literal on a path
+        (:class:`btmc.backchain.FullAO`, which pruning keeps exact) holds when
+        the literal does or, unless it is a leaf (no achiever, or on the path),
+        when all preconditions of one achiever do; evaluated per memo key
+        ``(literal, path & reach)``, short-circuiting, on an explicit stack."""
+        g, memo = self.g, {}
+        for goal in self.model.goals:
+            b = g.bit(goal)
+            if not self._ao_key((b, 0), s, memo):
+                return False
+        return True
+
+    def _ao_key(self, key: tuple, s: int, memo: dict) -> bool:
+        g = self.g
+        stack = [key]
+        while stack:
+            k = stack[-1]
+            if k in memo:
+                stack.pop()
+                continue
+            b, path = k
+            if self._holds(b, s) or not g.ach[b] or path >> b & 1:
+                memo[k] = self._holds(b, s)
+                stack.pop()
+                continue
+            inner, value, pending = path | 1 << b, False, None
+            for a in g.ach[b]:
+                ok = True
+                for p in g.pre[a]:
+                    v = memo.get((p, inner & g.reach[p]))
+                    if v is None:
+                        pending = (p, inner & g.reach[p])
+                        break
+                    if not v:
+                        ok = False
+                        break
+                if pending is not None or ok:
+                    value = ok
+                    break
+            if pending is not None:
+                stack.append(pending)
+                continue
+            memo[k] = value
+            stack.pop()
+        return memo[key]
+
     def ao_formula(self):
-        """``AO`` of the whole tree: the conjunction of the goals' expansions
-        (:class:`btmc.backchain.FullAO`, which pruning keeps exact)."""
-        return conj(self._full_ao(g, frozenset()) for g in self.model.goals)
+        """``AO`` of the whole tree as a formula (exponential in the depth; the
+        tests compare it with the built tree's)."""
+        full = FullAO(self.model, self.ach)
+        return conj(full(g, frozenset()) for g in self.model.goals)
 
 
 class LazySemantics(Semantics):
@@ -223,11 +277,14 @@ class LazySemantics(Semantics):
         self.select = lru_cache(maxsize=1 << 16)(self._select)
 
     def _select(self, s: int):
-        status, k, _ = self.tree.tick(Bits(s))
+        status, k, _ = self.tree.tick(s)
         return status, k
 
     def action_index(self, k: int) -> int:
         return self.tree._actions[k]
+
+    def in_and_or(self, s: int) -> bool:
+        return self.in_domain(s) and self.tree.in_ao(s)
 
 
 LazyTree.semantics_class = LazySemantics       # what btmc.semantics.compiled builds for it

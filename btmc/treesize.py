@@ -43,7 +43,7 @@ class Count:
     expansions: Counter = field(default_factory=Counter)
 
 
-class _Graph:
+class LiteralGraph:
     """Literals as bit positions (``2*condition + (0 if positive else 1)``),
     achievers, preconditions and the reachability masks."""
 
@@ -91,7 +91,7 @@ def count(model: Model, ach: dict, prune_dead: bool = False, budget: int | None 
           expansions: bool = False) -> Count:
     """The number of nodes :func:`btmc.backchain.build` would create (module
     docstring); ``ach`` is :func:`btmc.backchain.achievers` of ``model``."""
-    g = _Graph(model, ach)
+    g = LiteralGraph(model, ach)
     kids_of = _pruned_children(g) if prune_dead else _plain_children(g)
     top_base, top = _sequence(g, [g.bit(goal) for goal in model.goals], prune_dead)
     memo: dict[tuple, int] = {}
@@ -124,7 +124,7 @@ def count(model: Model, ach: dict, prune_dead: bool = False, budget: int | None 
     return result
 
 
-def _sequence(g: _Graph, lits: list[int], prune_dead: bool) -> tuple[int, list]:
+def _sequence(g: LiteralGraph, lits: list[int], prune_dead: bool) -> tuple[int, list]:
     """The root Sequence over the goals: its own node and leaf goals, and the
     keys of the goals that are expanded."""
     base, keys, guard, blocked = 1, [], g.units if prune_dead else 0, False
@@ -139,7 +139,7 @@ def _sequence(g: _Graph, lits: list[int], prune_dead: bool) -> tuple[int, list]:
     return base, keys
 
 
-def _plain_children(g: _Graph):
+def _plain_children(g: LiteralGraph):
     """``key -> (nodes of the PPA itself and of its leaf children, child keys)``
     for the tree without pruning (the guard of a key is always 0)."""
     own = [2 + 2 * len(acts) for acts in g.ach]
@@ -160,7 +160,7 @@ def _plain_children(g: _Graph):
     return kids
 
 
-def _pruned_children(g: _Graph):
+def _pruned_children(g: LiteralGraph):
     """The same with ``prune_dead``: a literal guaranteed on its path, or after
     an impossible precondition of its option, is a leaf (btmc.backchain.build).
     A guaranteed set holds what it implies in D (``g.imp``), so adding a
@@ -200,7 +200,7 @@ def _lower_bound(memo: dict, stack: list, top_base: int, top: list) -> int:
     return top_base + sum(memo.get(k, partial.get(k, 1)) for k in top)
 
 
-def _expansions(g: _Graph, order: list, top: list, kids_of) -> Counter:
+def _expansions(g: LiteralGraph, order: list, top: list, kids_of) -> Counter:
     """Literal -> how many PPAs of it the tree has: occurrences of each key,
     pushed from the root down the memo DAG (reverse post-order is topological)."""
     occ: Counter = Counter(top)

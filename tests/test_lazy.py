@@ -38,10 +38,11 @@ def assert_same(model, prune_dead: bool, max_states: int = 1 << 12):
     step = max(1, (1 << n) // max_states)
     for s in range(0, 1 << n, step):
         status, k = tick_values(tree, Bits(s))
+        assert lazy.tick(s)[:2] == (status, k)
         assert sem.select(s) == (status, k), (s, status, k)
         if k is not None:
             assert lazy.action(k).id == tree.action(k).id
-        assert ao_t(s) == ao_l(s)
+        assert ao_t(s) == ao_l(s) == lazy.in_ao(s)
 
 
 @pytest.mark.parametrize("path", SHIPPED, ids=os.path.basename)

@@ -23,6 +23,7 @@ import pytest
 from btmc import backchain, verdict
 from btmc.engines import bdd_initial
 from btmc.initial import check as explicit_initial
+from btmc.lazy import LazyTree
 from btmc.pddl import load_pddl
 from btmc.pddl.plan import validate
 from btmc.pddl.plans import attach
@@ -71,6 +72,42 @@ def test_from_init_explicit_and_bdd_agree_and_the_run_is_a_plan(domain, problem,
         assert all(step.startswith("(") for step in plan)      # PDDL form, (unstack c a)
     else:
         assert not replay(trace, tree) and trace.kind == "lasso" and b.failures
+
+
+# instances whose trees are too large to build (10^5 to 10^10 nodes): decided on the implicit tree
+IMPLICIT = [
+    ("ferry", "p-10locs-5cars.pddl", Status.HOLDS, 31_210_169_016),
+    ("hanoi", "pfile3.pddl", Status.FAILS, 49_439_628),
+    ("blocksworld", "probBLOCKS-4-0.pddl", Status.FAILS, 481_698),
+]
+
+
+@pytest.mark.parametrize("domain,problem,status,nodes", IMPLICIT, ids=lambda x: str(x).replace(".pddl", ""))
+def test_from_init_on_the_implicit_tree(domain, problem, status, nodes):
+    """The implicit tree counts the tree btmc.treesize counts, and its run from
+    :init is a PDDL run: each completed action applicable where it is taken
+    (the lifted operators, independent of the grounding), the goal reached
+    exactly when the check holds."""
+    model = load_pddl(os.path.join(FIX, domain, "domain.pddl"), os.path.join(FIX, domain, problem))
+    lazy = LazyTree(model, prune_dead=True)
+    assert len(lazy) == backchain.tree_size(model, prune_dead=True)[0] == nodes
+    res = explicit_initial(lazy)
+    assert res.status == status
+    run = res.extra["run"]
+    check = validate(model.pddl.lifted, run)
+    assert check.failed is None, check.message           # every step applicable
+    assert check.valid == (status == Status.HOLDS)
+    if status == Status.FAILS:
+        trace = res.failures[0].witness.trace
+        assert not replay(trace, lazy) and trace.kind in ("lasso", "absorbed")
+
+
+def test_the_implicit_tree_decides_as_the_built_one():
+    for domain, problem in [("gripper", "prob01.pddl"), ("blocksworld", "probBLOCKS-3-1.pddl")]:
+        tree = _tree(domain, problem)
+        built, lazy = explicit_initial(tree), explicit_initial(LazyTree(tree.model, prune_dead=True))
+        assert (built.status, built.longest, built.extra["run"]) == (lazy.status, lazy.longest, lazy.extra["run"])
+        assert built.extra["in_S0_AO"] == lazy.extra["in_S0_AO"]
 
 
 def test_the_tree_s_plan_is_never_shorter_than_pyperplan_s():
