@@ -23,8 +23,8 @@ from .errors import EXIT_INTERNAL, EXIT_OK, EXIT_UNKNOWN, BtmcError, InternalErr
 
 # Modules that add sub-commands: each has register(subparsers) and sets
 # `func` on its parsers.  Heavy imports happen inside the commands.
-COMMAND_MODULES = ("btmc.commands", "btmc.sim.commands", "btmc.export.commands", "btmc.pddl.commands",
-                   "btmc.report.commands", "btmc.batch_commands")
+COMMAND_MODULES = ("btmc.commands", "btmc.repair_commands", "btmc.sim.commands", "btmc.export.commands",
+                   "btmc.pddl.commands", "btmc.report.commands", "btmc.batch_commands")
 
 
 class _Parser(argparse.ArgumentParser):

@@ -27,7 +27,8 @@ LAYERS = [
     ("outside", ["btmc.render", "btmc.export", "btmc.sim", "btmc.pddl", "btmc.report", "btmc.batch",
                  "btmc.repair_tree"]),
     ("cli", ["btmc.cli", "btmc.commands", "btmc.__main__", "btmc.export.commands", "btmc.sim.commands",
-             "btmc.pddl.commands", "btmc.report.commands", "btmc.batch_commands"]),
+             "btmc.pddl.commands", "btmc.report.commands", "btmc.batch_commands",
+             "btmc.repair_commands"]),
     ("api", ["btmc"]),
 ]
 
