@@ -51,6 +51,7 @@ for _up in ("..", os.path.join("..", ".."), os.path.join("..", "..", "..")):
 _spec = importlib.util.spec_from_file_location("_common", os.path.join(HERE, "_common.py"))
 C = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(C)
+sys.path[:] = [p for p in sys.path if os.path.abspath(p or os.curdir) != HERE]   # _common put it back
 
 FIX = os.path.join(C.ROOT, "tests", "fixtures", "pddl")
 INSTANCES = [

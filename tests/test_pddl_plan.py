@@ -136,3 +136,23 @@ def test_without_pyperplan(monkeypatch):
     monkeypatch.setitem(sys.modules, "pyperplan", None)
     r = planner.solve(*files("miconic", "s1-0"))
     assert r.status == "unknown" and "pip install 'btmc[planner]'" in r.message
+
+
+def test_btmc_under_an_address_space_cap_still_plans():
+    """btmc run under ``ulimit -v`` (a hard cap below the planner's 2 GB): the
+    planner child is capped at the limit btmc has, never raised above it
+    (that raise failed in preexec_fn: an internal error)."""
+    pytest.importorskip("pyperplan")
+    import resource
+    import subprocess
+
+    cap = 1536 << 20
+
+    def limit():
+        resource.setrlimit(resource.RLIMIT_AS, (cap, cap))
+
+    d, p = files("blocksworld", "probBLOCKS-2-0")
+    r = subprocess.run([sys.executable, "-m", "btmc", "check", "--pddl", d, p, "--no-progress"],
+                       capture_output=True, text=True, preexec_fn=limit, timeout=300)
+    assert r.returncode == 0, r.stderr
+    assert "pyperplan (astar, shortest): 2 steps" in r.stdout

@@ -66,11 +66,13 @@ def solve(domain: str, problem: str, time_limit: float = 60.0, search: str = "as
         return PlannerResult("unknown", None, 0.0, search, "pyperplan is not installed: "
                              "pip install 'btmc[planner]'")
 
-    def limit():
+    def limit():                                   # in the child: never above a cap btmc runs under
         if memory_mb:
             import resource
             cap = int(memory_mb * 1024 * 1024)
-            resource.setrlimit(resource.RLIMIT_AS, (cap, cap))
+            soft, hard = resource.getrlimit(resource.RLIMIT_AS)
+            cap = min([cap] + [x for x in (soft, hard) if x != resource.RLIM_INFINITY])
+            resource.setrlimit(resource.RLIMIT_AS, (cap, hard))
 
     cmd = [sys.executable, "-m", "btmc.pddl.planner", domain, problem, search]
     env = dict(os.environ, PYTHONPATH=os.pathsep.join(p for p in sys.path if p))
