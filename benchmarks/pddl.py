@@ -111,15 +111,18 @@ def check(domain_file: str, problem_file: str, timeout: float, mem_cap_mb: float
         out["error"] = tail[:300]
         return out
     checks = data.get("checks", {})
-    out["verdict"] = data.get("verdict")
+    out["verdict"] = data.get("region_verdict", data.get("verdict"))    # over S0^AO, not from :init
     out["failing"] = [k for k, v in checks.items() if v.get("status") not in ("holds", None)
                       and k != "from-initial"]
+    if data.get("stats", {}).get("engine") == "lazy":                 # the tree was not built
+        out["failing"] = ["not built: %s nodes" % format(data["tree"]["nodes"], ",")]
     initial = checks.get("from-initial")
     if isinstance(initial, dict):
         out["from_initial"] = initial.get("status")
-        run = initial.get("plan") or initial.get("run") or initial.get("actions")
-        if isinstance(run, list):
-            out["tree_plan"] = len(run)
+        if initial.get("status") == "holds":
+            out["tree_plan"] = len(initial.get("run") or [])
+        elif initial.get("failures"):
+            out["from_initial"] += " (%s)" % initial["failures"][0]["witness"].get("kind", "?")
     return out
 
 
