@@ -221,8 +221,11 @@ def _too_large(model: Model, max_nodes: int, prune_dead: bool = False, known=Non
             "subtrees)" % (format(c.nodes, ","), format(c.subtrees, ",")))
     top = ", ".join("%s (%s times)" % (lit, format(n, ",")) for lit, n in c.expansions.most_common(5))
     hints = ["--max-nodes raises the bound"]
-    if not prune_dead:
-        hints.insert(0, "--prune-dead leaves out the expansions the tick can never enter")
+    if not prune_dead:                           # named only when it is shown to shrink the tree
+        pruned = count(model, achievers(model), True)
+        if pruned.exact and pruned.nodes < c.nodes:
+            hints.insert(0, "--prune-dead leaves out the expansions the tick can never enter (%s nodes)"
+                         % format(pruned.nodes, ","))
     info = getattr(model, "pddl", None)
     if info is not None and info.options is not None and info.options.naive:
         hints.insert(0, "without --naive-grounding, PDDL is grounded as a planner does")

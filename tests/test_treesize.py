@@ -122,4 +122,6 @@ def test_refusal_from_a_lower_bound():
         backchain.build(m)
     text = str(err.value)
     assert "a tree of more than %s nodes (a lower bound" % format(c.nodes, ",") in text
-    assert "without --naive-grounding" in text and "--prune-dead leaves out" in text
+    assert "without --naive-grounding" in text
+    # pruned, the count stops at its budget too: no proof that --prune-dead shrinks it, so unnamed
+    assert "--prune-dead" not in text
