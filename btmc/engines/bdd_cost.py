@@ -30,7 +30,8 @@ from __future__ import annotations
 import math
 import time
 
-from ..tree import CONDITION, FALLBACK, Tree
+from ..readers import options_of, reader_counts
+from ..tree import Tree
 from .tables import EXPLICIT_MAX_CONDITIONS
 
 # fitted by benchmarks/bdd_calibrate.py --fit (see the module docstring)
@@ -57,19 +58,8 @@ def features(tree: Tree) -> dict:
     taus = [tree.action(k).duration for k in nodes] or [1]
     acts = {tree.act[k] for k in nodes}
     per_node = sum(1 for k in nodes if tree.action(k).changes and tree.action(k).duration >= 2)
-    readers = [0] * n                   # options whose subtree reads condition c
-    reads = _reads(tree)
-    options = 0
-    for p in tree.nodes_of_kind(FALLBACK):
-        for c in tree.children(p):
-            if tree.kind[c] == CONDITION:
-                continue
-            options += 1
-            r = reads[c]
-            while r:
-                low = r & -r
-                readers[low.bit_length() - 1] += 1
-                r ^= low
+    readers = reader_counts(tree, _leaf_reads(tree), n)     # options whose subtree reads condition c
+    options = len(options_of(tree))
     a2 = sum(readers[model.index[c]] for k in nodes for c in tree.action(k).writes)
     return {"n": n, "nodes": len(tree), "shapes": len(set(tree.shapes())), "action_nodes": len(nodes),
             "actions": len(acts), "partitions": len(acts) + per_node, "sum_tau": tree.sum_tau,
@@ -77,24 +67,19 @@ def features(tree: Tree) -> dict:
             "constraints": len(model.constraints)}
 
 
-def _reads(tree: Tree) -> list[int]:
-    """Bit mask of the conditions each subtree reads (pruned leaves: their And-Or formula's too)."""
+def _leaf_reads(tree: Tree):
+    """The bit mask of the conditions a condition leaf reads (a pruned leaf:
+    its And-Or formula's too), as a function of the leaf."""
     from ..formula import Var, fold
     idx = tree.model.index
     memo: dict = {}
-    reads = [0] * len(tree)
-    for i in range(len(tree) - 1, -1, -1):
-        if tree.kind[i] == CONDITION:
-            m = 1 << tree.cond[i]
-            if i in tree.ao_override:
-                m |= fold(tree.ao_override[i], lambda node, kids: (1 << idx[node.name]) if isinstance(node, Var)
-                          else _or(kids), memo)
-            reads[i] = m
-        else:
-            m = 0
-            for c in tree.children(i):
-                m |= reads[c]
-            reads[i] = m
+
+    def reads(i: int) -> int:
+        m = 1 << tree.cond[i]
+        if i in tree.ao_override:
+            m |= fold(tree.ao_override[i], lambda node, kids: (1 << idx[node.name]) if isinstance(node, Var)
+                      else _or(kids), memo)
+        return m
     return reads
 
 

@@ -15,11 +15,10 @@
 
 from __future__ import annotations
 
-from bisect import bisect_left
-
 from ..encode import mask_of, negate
+from ..readers import Readers, options_of
 from ..semantics import node_statuses
-from ..tree import ACTION, CONDITION, FAILURE, FALLBACK, RUNNING
+from ..tree import ACTION, FAILURE, RUNNING
 from ..vocabulary import Status
 from ..results import AoExit, CheckResult, Failure, OptionRestart
 from .base import Premise, StepPremise
@@ -56,8 +55,7 @@ class Assumption2(Premise):
     def run(self, q) -> CheckResult:
         res = CheckResult(self.id)
         tree = q.tree
-        options = [c for p in tree.nodes_of_kind(FALLBACK) for c in tree.children(p)
-                   if tree.kind[c] != CONDITION]
+        options = options_of(tree)
         live = q.live()
         pairs, contradictory = candidate_pairs(q, options, live)
         res.note = ("%d option/action pairs; %d need a query (the others: P a condition, k left of P, "
@@ -98,27 +96,18 @@ class Assumption2(Premise):
 
 def candidate_pairs(q, options: list[int], live: list[int]) -> tuple[list[tuple[int, int]], int]:
     """The (option, action node) pairs that need a query, sorted, and how many
-    were dropped because no state lets the tick reach both."""
+    were dropped because no state lets the tick reach both.  The options
+    that end left of ``k`` and read what ``k`` writes come from
+    :class:`btmc.readers.Readers` (linear on deep chains, where listing each
+    option's conditions would be quadratic)."""
     tree = q.tree
-    readers: dict[int, list[int]] = {}          # condition -> options whose subtree reads it
-    for P in sorted(options, key=lambda P: P + tree.size[P]):
-        r = q.enc.reads[P]
-        while r:
-            low = r & -r
-            readers.setdefault(low.bit_length() - 1, []).append(P)
-            r ^= low
-    ends = {c: [P + tree.size[P] - 1 for P in ps] for c, ps in readers.items()}   # sorted
+    reads = q.enc.reads
+    readers = Readers(tree, options, reads.__getitem__)
     pairs, contradictory = [], 0
     st = q.structure
     for k in live:
-        w = mask_of(q.model, tree.action(k).writes)
-        cands = set()
-        while w:
-            low = w & -w
-            c = low.bit_length() - 1
-            if c in readers:                     # only the options that end left of k
-                cands.update(readers[c][:bisect_left(ends[c], k)])
-            w ^= low
+        cands: set[int] = set()
+        readers.ending_before(k, mask_of(q.model, tree.action(k).writes), cands)
         for P in sorted(cands):
             if st.compatible(P, k):
                 pairs.append((P, k))
