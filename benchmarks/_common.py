@@ -142,16 +142,18 @@ BTMC_PATH = None      # set by start(): where ``import btmc`` finds the package 
 
 
 def btmc_run(model: str, extra=(), timeout: float = 600, mem_cap_mb: float | None = 8192,
-             python: str | None = None) -> dict:
+             python: str | None = None, path: str | None = None) -> dict:
     """One ``btmc check`` process, measured.  Keys: cmd, rc, timed_out, wall_s,
     peak_mb, verdict, by, conv (convergence status), kind (counterexample kind),
     nodes, conditions, sum_tau, in_s (the JSON's own ``seconds``: the checks
     and engines, without interpreter start, model loading and tree building),
-    failed (premises that fail), error (stderr tail when there is no JSON)."""
+    failed (premises that fail), error (stderr tail when there is no JSON).
+    ``path``: the directory holding the ``btmc`` package to run (default: the
+    snapshot, else this checkout)."""
     python = python or default_python()
     cmd = [python, "-m", "btmc", "check", model, "--json", "--no-progress"] + list(extra)
     env = dict(os.environ)
-    first = BTMC_PATH or ROOT
+    first = path or BTMC_PATH or ROOT
     env["PYTHONPATH"] = first + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
     # cwd: ``python -m`` puts the working directory first on sys.path, so run
     # where ``btmc/`` is the package we mean to measure
