@@ -24,7 +24,7 @@ One Markdown row per run (wall s = the whole process, cpu s = user + system,
 in s = the JSON's own ``seconds``, peak MB = maximum resident set size), then
 the log-log least-squares exponent of each series and version (sizes of at
 least 1,000 nodes, as benchmarks/family.py fits) and the new/old ratios.
---plot draws seconds against tree nodes on log-log axes (matplotlib).
+--plot draws wall and in-process seconds against tree nodes, log-log (matplotlib).
 Results are appended as JSON lines to --out.
 """
 
@@ -107,35 +107,40 @@ def summary(records, out=sys.stdout) -> None:
 
 
 def plot(records, path) -> None:
+    """Two log-log panels, wall seconds (the whole process) and in-process
+    seconds (the JSON's own), against tree nodes; one line per version."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     ok = [r for r in records if r["verdict"] in ("verified", "violated") and r["tree_nodes"]]
-    fig, ax = plt.subplots(figsize=(6.4, 4.4))
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.4))
     marks = "osv^D"
-    for n, code in enumerate(dict.fromkeys(r["code"] for r in ok)):
-        for series, style in (("linear", "-"), ("family", "")):
-            rs = sorted((r for r in ok if r["code"] == code and r["series"] == series), key=lambda r: r["tree_nodes"])
-            if not rs:
-                continue
-            xs, ys = [r["tree_nodes"] for r in rs], [r["wall_s"] for r in rs]
-            fit = [(x, y) for x, y in zip(xs, ys) if x >= FIT_MIN_NODES]
-            k = fit_exponent(fit) if len(fit) >= 2 and series == "linear" else None
-            name = "%s, %s%s" % (series if series == "linear" else "family " + " ".join(label(r) for r in rs),
-                                 code, "" if k is None else " (k = %.2f)" % k)
-            ax.plot(xs, ys, style, marker=marks[n % len(marks)], label=name, color="C%d" % n,
-                    fillstyle="full" if series == "linear" else "none", markersize=7)
-    if ok:
-        lo, hi = min(r["tree_nodes"] for r in ok), max(r["tree_nodes"] for r in ok)
-        y0 = min(r["wall_s"] for r in ok)
-        ax.plot([lo, hi], [y0, y0 * hi / lo], ":", color="grey", label="slope 1")
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.set_xlabel("tree nodes")
-    ax.set_ylabel("wall seconds (whole process)")
-    ax.set_title("btmc check --jobs 1, one run")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=7)
+    for ax, key, what in zip(axes, ("wall_s", "in_s"), ("wall seconds (whole process)", "in-process seconds")):
+        for n, code in enumerate(dict.fromkeys(r["code"] for r in ok)):
+            for series, style in (("linear", "-"), ("family", "none")):
+                rs = sorted((r for r in ok if r["code"] == code and r["series"] == series and r[key]),
+                            key=lambda r: r["tree_nodes"])
+                if not rs:
+                    continue
+                xs, ys = [r["tree_nodes"] for r in rs], [r[key] for r in rs]
+                fit = [(x, y) for x, y in zip(xs, ys) if x >= FIT_MIN_NODES]
+                k = fit_exponent(fit) if len(fit) >= 2 and series == "linear" else None
+                name = "%s, %s%s" % ("chain" if series == "linear" else "family " + " ".join(label(r) for r in rs),
+                                     code, "" if k is None else " (k = %.2f)" % k)
+                ax.plot(xs, ys, linestyle=style, marker=marks[n % len(marks)], label=name, color="C%d" % n,
+                        fillstyle="full" if series == "linear" else "none", markersize=7)
+        pts = [r for r in ok if r[key]]
+        if pts:
+            lo, hi = min(r["tree_nodes"] for r in pts), max(r["tree_nodes"] for r in pts)
+            y0 = min(r[key] for r in pts)
+            ax.plot([lo, hi], [y0, y0 * hi / lo], ":", color="grey", label="slope 1")
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("tree nodes")
+        ax.set_ylabel(what)
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=7)
+    fig.suptitle("btmc check --jobs 1, the versions alternating in one run")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
 
@@ -166,7 +171,8 @@ def main(argv=None):
     ap.add_argument("--work", default=None)
     ap.add_argument("--out", default=None)
     ap.add_argument("--plot", default=None, metavar="FILE.png")
-    ap.add_argument("--report", default=None, metavar="RESULTS.jsonl", help="run nothing: print and plot a results file")
+    ap.add_argument("--report", default=None, metavar="RESULTS.jsonl",
+                    help="run nothing: print and plot a results file")
     args = ap.parse_args(argv)
     if args.report:
         with open(args.report) as fh:

@@ -70,7 +70,8 @@ def build(model: Model, max_nodes: int | None = DEFAULT_MAX_NODES, prune_dead: b
     tree fits.
     """
     ach = achievers(model)
-    if max_nodes is not None and (size_bound(model, ach, max_nodes) or max_nodes + 1) > max_nodes:
+    bound = None if max_nodes is None else size_bound(model, ach, max_nodes)
+    if max_nodes is not None and (bound is None or bound > max_nodes):
         from .treesize import count
         size = count(model, ach, prune_dead)
         if size.nodes > max_nodes:
@@ -184,47 +185,6 @@ class FullAO:
         return self.memo[(lit, on_path & self.reachable(lit))]
 
 
-def size_bound(model: Model, ach, cap: int) -> int | None:
-    """An upper bound on the nodes :func:`build` makes, in time linear in the
-    action library, or None when the achiever graph has a cycle (a literal
-    whose expansion needs itself: then the path decides where expansion
-    stops, which :mod:`btmc.treesize` follows).  Without a cycle no literal
-    is on its own root path, so the tree is the full expansion: a literal
-    without achievers is a leaf, one with achievers
-    ``Fallback(l, Sequence(pre(a)..., a), ...)``; pruning only removes
-    nodes.  Values saturate at ``cap + 1`` (the bound only has to say
-    whether the tree exceeds ``cap``; exact sizes can be astronomical)."""
-    top = cap + 1
-    size: dict[Lit, int] = {}
-    open_: set[Lit] = set()
-    total = 1                                    # the root Sequence
-    for goal in model.goals:
-        work = [(goal, False)]
-        while work:
-            lit, ready = work.pop()
-            if lit in size:
-                continue
-            if lit not in ach:
-                size[lit] = 1
-                continue
-            pres = [p for a in ach[lit] for p in model.actions[a].pre]
-            if not ready:
-                if lit in open_:
-                    return None                  # a cycle
-                open_.add(lit)
-                work.append((lit, True))
-                for p in pres:
-                    if p in open_:
-                        return None
-                    if p not in size:
-                        work.append((p, False))
-                continue
-            open_.discard(lit)
-            size[lit] = min(top, 2 + 2 * len(ach[lit]) + sum(size[p] for p in pres))
-        total = min(top, total + size[goal])
-    return total
-
-
 def _sequence_items(lits, parent, guaranteed, implied):
     """Work items for the literal children of a Sequence, left to right: each
     child may rely on its left siblings having succeeded (and on what D says
@@ -272,3 +232,44 @@ def _too_large(model: Model, max_nodes: int, prune_dead: bool = False, known=Non
     return ("backward chaining would build %s, more than --max-nodes %s%s (%s)"
             % (size, format(max_nodes, ","), "; the literals expanded most often: " + top if top
                else "", hint))
+
+
+def size_bound(model: Model, ach, cap: int) -> int | None:
+    """An upper bound on the nodes :func:`build` makes, in time linear in the
+    action library, or None when the achiever graph has a cycle (a literal
+    whose expansion needs itself: then the path decides where expansion
+    stops, which :mod:`btmc.treesize` follows).  Without a cycle no literal
+    is on its own root path, so the tree is the full expansion: a literal
+    without achievers is a leaf, one with achievers
+    ``Fallback(l, Sequence(pre(a)..., a), ...)``; pruning only removes
+    nodes.  Values saturate at ``cap + 1`` (the bound only has to say
+    whether the tree exceeds ``cap``; exact sizes can be astronomical)."""
+    top = cap + 1
+    size: dict[Lit, int] = {}
+    open_: set[Lit] = set()
+    total = 1                                    # the root Sequence
+    for goal in model.goals:
+        work = [(goal, False)]
+        while work:
+            lit, ready = work.pop()
+            if lit in size:
+                continue
+            if lit not in ach:
+                size[lit] = 1
+                continue
+            pres = [p for a in ach[lit] for p in model.actions[a].pre]
+            if not ready:
+                if lit in open_:
+                    return None                  # a cycle
+                open_.add(lit)
+                work.append((lit, True))
+                for p in pres:
+                    if p in open_:
+                        return None
+                    if p not in size:
+                        work.append((p, False))
+                continue
+            open_.discard(lit)
+            size[lit] = min(top, 2 + 2 * len(ach[lit]) + sum(size[p] for p in pres))
+        total = min(top, total + size[goal])
+    return total

@@ -51,3 +51,20 @@ def test_chain_and_copies(tmp_path):
     copies.write_text(gen_models.copies_text(os.path.join(ROOT, "models", "door_dotted.yaml"), 3))
     model = load(str(copies))
     assert len(model.conditions) == 3 * len(load(os.path.join(ROOT, "models", "door_dotted.yaml")).conditions)
+
+
+def test_scaling_tiny(tmp_path):
+    """benchmarks/scaling.py: two tiny chains and one family shape, this
+    checkout under two names; the tables, the exponent row and the plot."""
+    out, png = tmp_path / "s.jsonl", tmp_path / "s.png"
+    script = os.path.join(ROOT, "benchmarks", "scaling.py")
+    p = subprocess.run([sys.executable, script, "--code", "a=" + ROOT, "--code", "b=" + ROOT, "--chain", "260,520",
+                        "--family", "1,1,1,1", "--work", str(tmp_path), "--out", str(out), "--plot", str(png)],
+                       capture_output=True, text=True, timeout=300, env=dict(os.environ, BTMC_PYTHON=sys.executable))
+    assert p.returncode == 0, p.stdout + p.stderr
+    assert p.stdout.count("| verified |") == 6, p.stdout
+    assert "| linear | a | 2 | 1,042-2,082 |" in p.stdout, p.stdout
+    assert png.stat().st_size > 0
+    assert len(out.read_text().splitlines()) == 7          # machine + 6 runs
+    again = subprocess.run([sys.executable, script, "--report", str(out)], capture_output=True, text=True, timeout=120)
+    assert again.returncode == 0 and again.stdout.count("| verified |") == 6, again.stdout + again.stderr
