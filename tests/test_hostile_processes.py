@@ -30,10 +30,14 @@ ENV = dict(os.environ, PYTHONPATH=ROOT)
 
 @pytest.fixture(scope="module")
 def slow_model(tmp_path_factory):
-    """A 3,000-action chain: several seconds of Z3 queries after start-up."""
-    path = tmp_path_factory.mktemp("slow") / "chain.yaml"
+    """A family of 49,145 nodes: several seconds of checks (Z3 among them) after
+    start-up, and a short report (a deep chain no longer is slow: since
+    issue 19 its checks are proved from bit masks, with one solver query, in
+    under a second)."""
+    path = tmp_path_factory.mktemp("slow") / "family.yaml"
     with open(path, "w") as fh:
-        subprocess.run([sys.executable, GEN, "chain", "--actions", "3000"], stdout=fh, check=True)
+        subprocess.run([sys.executable, GEN, "family", "--goals", "4", "--depth", "6", "--branching", "2",
+                        "--pre", "2"], stdout=fh, check=True)
     return path
 
 
