@@ -209,10 +209,8 @@ def check_text(report) -> str:
     lines.append(table(["check", "status", "where"], rows))
     lines.append("")
     dead = report.dead_nodes
-    shown = ", ".join(tree.describe(k) for k in dead[:LIST_LIMIT])
-    if len(dead) > LIST_LIMIT:
-        shown += ", ... (%d in all; --json lists them)" % len(dead)
-    lines.append("dead action nodes (never selected in D): %s" % (shown if dead else "none"))
+    lines.append("dead action nodes (never selected in D): %s"
+                 % (_listed([tree.describe(k) for k in dead]) if dead else "none"))
     if "from-initial" in report.checks:
         lines += _initial_lines(report)
     if report.disturbances:
@@ -225,13 +223,16 @@ def check_text(report) -> str:
         if conv.roa_examples:
             lines.append("  converging from outside S0^AO, e.g.: " +
                          "; ".join("{%s}" % ", ".join(s) for s in conv.roa_examples[:3]))
+    elif conv is not None and conv.status == Status.UNKNOWN and report.checks["convergence"].by == "theorem-1":
+        lines.append("regions: not computed (%s; --regions always computes them)"
+                     % (conv.note or "%s engine: its budget ran out" % conv.engine))
     lines += _engine_lines(report)
     if getattr(report, "teleo", None):
         bad = [r.node for r in report.teleo if r.status == Status.FAILS]
         lines.append("teleo-reactive ([10], [11], flattened form): %s" % (
             "every action reaches a row to its left" if not bad else
             "%d of %d actions do not reach a row to their left (%s): that argument does not apply here"
-            % (len(bad), len(report.teleo), ", ".join("node %d" % k for k in bad))))
+            % (len(bad), len(report.teleo), _listed(["node %d" % k for k in bad]))))
     lines += not_backchained_lines(getattr(report, "not_backchained", []))
     notes = recursion_notes(tree)
     for note in notes[:LIST_LIMIT]:
@@ -264,6 +265,12 @@ def check_text(report) -> str:
     else:
         lines.append("verdict: %s" % report.verdict.upper())
     return "\n".join(lines) + "\n"
+
+
+def _listed(items: list[str]) -> str:
+    """At most LIST_LIMIT items, then how many there are."""
+    shown = ", ".join(items[:LIST_LIMIT])
+    return shown + (", ... (%d in all; --json lists them)" % len(items) if len(items) > LIST_LIMIT else "")
 
 
 def _region_verdict(report, ids) -> str:

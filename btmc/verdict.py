@@ -45,7 +45,8 @@ from .vocabulary import Status, Verdict
 
 CHECK_IDS = PREMISE_IDS + ("convergence",)
 REGIONS_AUTO_MAX_PAIRS = 2_000_000      # above: guided search first when a premise failed
-REGIONS_ONLY_FACTOR = 4                 # a regions-only run gets this times REGIONS_AUTO_SECONDS
+REGIONS_ONLY_FACTOR = 2                 # a regions-only run gets this times its predicted seconds,
+REGIONS_ONLY_MIN_S = 1.0                # and at least this
 FROM_INITIAL_EXPLICIT_PAIRS = 500_000   # auto: the explicit search up to here, then BDDs
 TELEO_AUTO_MAX = 100      # action nodes; the teleo-reactive report is quadratic in them (200 rows: 10 s)
 
@@ -301,7 +302,7 @@ def _convergence(tree: Tree, premises: list[str], opts: Options, budget: Budget,
             engine = "bdd"                     # BMC computes no regions; the BDDs do, at any size
         engine_budget = opts.engine_budget
         if all_hold and not opts.confirm and opts.regions == "auto":   # only for the regions: a bad
-            cap = REGIONS_ONLY_FACTOR * bdd_cost.REGIONS_AUTO_SECONDS  # prediction costs little
+            cap = max(REGIONS_ONLY_MIN_S, REGIONS_ONLY_FACTOR * choice["engine_s"])  # prediction costs little
             engine_budget = cap if engine_budget is None else min(engine_budget, cap)
         conv = run_engine(tree, engine, budget, opts.progress, seeds if not all_hold else (),
                           engine_budget, auto)

@@ -122,6 +122,23 @@ def test_twenty_conditions_get_their_regions_by_default(tmp_path, capsys):
     assert choice["predicted_s"]["bdd"] < choice["predicted_s"]["explicit"]
 
 
+def test_a_regions_only_run_is_cut_at_twice_its_prediction(tmp_path, capsys, monkeypatch):
+    """When every premise holds, the regions are extra: a run for them alone
+    stops at REGIONS_ONLY_FACTOR times its predicted seconds (here 0: at
+    once), the verdict stays Theorem 1's, and the text says the regions were
+    not computed and how to get them."""
+    path = _gen(tmp_path, "family", "--goals", "4", "--depth", "1", "--branching", "2", "--pre", "2")
+    monkeypatch.setattr(verdict, "REGIONS_ONLY_FACTOR", 0)
+    monkeypatch.setattr(verdict, "REGIONS_ONLY_MIN_S", 0.0)
+    rc, d = run_json(capsys, "check", path, "--json", "--no-progress")
+    assert rc == 0 and d["verdict"] == "verified" and d["regions"] is None
+    assert d["checks"]["convergence"]["by"] == "theorem-1" and d["checks"]["convergence"].get("confirmed_by") is None
+    from btmc.cli import main
+    assert main(["check", path, "--no-progress"]) == 0
+    assert "regions: not computed (bdd engine: the time budget ran out; --regions always computes them)" \
+        in capsys.readouterr().out
+
+
 def test_auto_regions_equal_the_explicit_engines(tmp_path):
     """Where auto picks the BDDs, their regions are the explicit engine's."""
     tree = backchain.build(load(_gen(tmp_path, "family", "--goals", "2", "--depth", "2", "--branching", "1",

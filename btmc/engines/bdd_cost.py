@@ -44,7 +44,7 @@ POWER = {         # seconds = exp(c0) * prod x_i ** c_i
     "bdd_premises": (-9.5, {"nodes_n": 0.841}),
 }
 FLOOR = 0.02
-REGIONS_AUTO_SECONDS = 10.0           # --regions auto: compute them when predicted within this
+REGIONS_AUTO_SECONDS = 3.0            # --regions auto: compute them when predicted within this
 EXPLICIT_PREFERRED_S = 1.0            # the explicit engine while predicted within this (or cheapest)
 BDD_PREMISES_RATIO = 0.5              # BDD premises when predicted at most this times Z3's ...
 BDD_PREMISES_MIN_S = 5.0              # ... and Z3's is predicted above this (small models keep Z3's witnesses)
