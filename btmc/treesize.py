@@ -55,20 +55,9 @@ class LiteralGraph:
         for lit, acts in ach.items():
             self.ach[self.bit(lit)] = tuple(acts)
         self.pre = [tuple(self.bit(p) for p in a.pre) for a in model.actions]
-        self.reach = [0] * n
-        self.rel = [0] * n
+        self.reach = self._reach_masks(n)
         even = int("01" * len(model.conditions) or "0", 2) if n else 0
-        for i in range(n):
-            seen, todo, mask = {i}, [i], 1 << i
-            while todo:
-                for a in self.ach[todo.pop()]:
-                    for p in self.pre[a]:
-                        if p not in seen:
-                            seen.add(p)
-                            mask |= 1 << p
-                            todo.append(p)
-            self.reach[i] = mask
-            self.rel[i] = mask | ((mask & even) << 1) | ((mask & (even << 1)) >> 1)
+        self.rel = [m | ((m & even) << 1) | ((m & (even << 1)) >> 1) for m in self.reach]
 
         self.names = list(model.conditions)
         self.units, self.imp = 0, [0] * n           # D's literal and two-literal clauses, as masks
@@ -79,6 +68,27 @@ class LiteralGraph:
         for lit, more in implied.items():
             for m in more:
                 self.imp[self.bit(lit)] |= 1 << self.bit(m)
+
+    def _reach_masks(self, n: int) -> list[int]:
+        """For each literal, the mask of itself and every literal its achievers'
+        preconditions lead to: one OR per edge of the condensation of that
+        graph, children first (a literal-by-literal search is quadratic on a
+        deep chain, whose literals each reach all those below)."""
+        import networkx as nx
+        g = nx.DiGraph()
+        g.add_nodes_from(range(n))
+        g.add_edges_from((i, p) for i in range(n) for a in self.ach[i] for p in self.pre[a])
+        dag = nx.condensation(g)
+        masks: dict[int, int] = {}
+        for c in reversed(list(nx.topological_sort(dag))):
+            m = 0
+            for i in dag.nodes[c]["members"]:
+                m |= 1 << i
+            for d in dag.successors(c):
+                m |= masks[d]
+            masks[c] = m
+        where = dag.graph["mapping"]
+        return [masks[where[i]] for i in range(n)]
 
     def bit(self, lit: Lit) -> int:
         return 2 * self.index[lit.cond] + (0 if lit.positive else 1)

@@ -125,3 +125,35 @@ def test_refusal_from_a_lower_bound():
     assert "without --naive-grounding" in text
     # pruned, the count stops at its budget too: no proof that --prune-dead shrinks it, so unnamed
     assert "--prune-dead" not in text
+
+
+def _reach_by_search(g, i: int) -> int:
+    """The definition: ``i`` and every literal its achievers' preconditions lead to."""
+    seen, todo = {i}, [i]
+    while todo:
+        for a in g.ach[todo.pop()]:
+            for p in g.pre[a]:
+                if p not in seen:
+                    seen.add(p)
+                    todo.append(p)
+    return sum(1 << p for p in seen)
+
+
+@pytest.mark.parametrize("path", YAML, ids=os.path.basename)
+def test_reach_masks_are_the_searches(path):
+    """The condensation's masks (cycles included: blocksworld's achievers
+    need each other) equal a search from each literal."""
+    from btmc.treesize import LiteralGraph
+    m = load(path)
+    g = LiteralGraph(m, backchain.achievers(m))
+    assert g.reach == [_reach_by_search(g, i) for i in range(2 * len(m.conditions))]
+
+
+def test_reach_masks_on_pddl_with_cycles():
+    from btmc.pddl import load_pddl
+    from btmc.treesize import LiteralGraph
+    m = load_pddl(os.path.join(FIX, "blocksworld", "domain.pddl"), os.path.join(FIX, "blocksworld",
+                                                                                  "probBLOCKS-3-0.pddl"))
+    g = LiteralGraph(m, backchain.achievers(m))
+    assert any(g.reach[i] >> i and bin(g.reach[i]).count("1") > 1 for i in range(len(g.reach)))
+    assert g.reach == [_reach_by_search(g, i) for i in range(2 * len(m.conditions))]
