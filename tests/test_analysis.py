@@ -3,7 +3,8 @@
 from __future__ import annotations
 
 from btmc import analysis
-from btmc.formula import evaluate, parse
+from btmc.formula import evaluate
+from btmc.formula_parse import parse
 
 from helpers import run_json, tree_of, model_path
 

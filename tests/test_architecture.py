@@ -13,8 +13,8 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 # (layer, module prefixes), lowest first; a module belongs to its longest matching prefix
 LAYERS = [
-    ("foundation", ["btmc.version", "btmc.vocabulary", "btmc.errors", "btmc.formula", "btmc.output",
-                    "btmc.progress", "btmc.casestudy", "btmc.inputs", "btmc.interrupt", "btmc.suggest",
+    ("foundation", ["btmc.version", "btmc.vocabulary", "btmc.errors", "btmc.formula", "btmc.formula_parse",
+                    "btmc.output", "btmc.progress", "btmc.casestudy", "btmc.inputs", "btmc.interrupt", "btmc.suggest",
                     "btmc.checkinfo", "btmc.terminal", "btmc.pool", "btmc.argtypes", "btmc.memory", "btmc.filenames",
                     "btmc.traceset"]),
     ("model", ["btmc.model", "btmc.writer"]),

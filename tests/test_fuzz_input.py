@@ -2,7 +2,7 @@
 
 Properties:
 
-* ``btmc.formula.parse`` on token soups, arbitrary text and mutated valid
+* ``btmc.formula_parse.parse`` on token soups, arbitrary text and mutated valid
   formulas either returns a formula or raises :class:`FormulaError` whose
   column is within ``1 .. len(text) + 1`` and is named in the message -- never
   another exception.  Valid formulas round-trip: ``parse(to_text(f))`` evaluates
@@ -40,7 +40,8 @@ from hypothesis import strategies as st
 from btmc import cli
 from btmc.errors import InputError
 from btmc.formula import (CLOSURE_DEPTH, FALSE, TRUE, And, Const, FormulaError, Iff, Implies, Not, Or,
-                          Var, compile_python, evaluate, parse, to_text, variables)
+                          Var, compile_python, evaluate, to_text, variables)
+from btmc.formula_parse import parse
 from btmc.model import Model, load
 
 HERE = os.path.dirname(os.path.abspath(__file__))

@@ -28,7 +28,8 @@ import pytest
 from btmc import cli, output
 from btmc.errors import InputError, UsageError
 from btmc.formula import (MAX_DEPTH, And, FormulaError, Iff, Lit, Not, Or, Var, compile_python,
-                          evaluate, parse, to_text)
+                          evaluate, to_text)
+from btmc.formula_parse import parse
 from btmc.model import MAX_DURATION, MAX_FILE_BYTES, MAX_YAML_VALUES, load
 
 HERE = os.path.dirname(os.path.abspath(__file__))

@@ -14,7 +14,7 @@ from btmc.errors import InputError                          # noqa: E402
 from btmc.formula import evaluate, to_text                  # noqa: E402
 from btmc.pddl import contradicts, ground, load_pddl        # noqa: E402
 from btmc.pddl.mutex import canonical                       # noqa: E402
-from btmc.formula import parse                              # noqa: E402
+from btmc.formula_parse import parse                        # noqa: E402
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 BW = os.path.join(HERE, "..", "models", "pddl", "blocksworld")

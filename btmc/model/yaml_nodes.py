@@ -21,7 +21,8 @@ import yaml
 
 from ..errors import InputError
 from ..inputs import display_name, read_input
-from ..formula import Formula, FormulaError, Lit, parse, parse_literal
+from ..formula import Formula, FormulaError, Lit, parse_literal
+from ..formula_parse import parse
 
 MAX_FILE_BYTES = 64 * 1024 * 1024   # larger files are refused before they are parsed
 MAX_YAML_VALUES = 500_000           # YAML values (aliases counted expanded): bounds time and memory

@@ -31,8 +31,9 @@ import re
 import yaml
 
 from ..errors import InputError
-from ..formula import (And, Const, FormulaError, Iff, Implies, Not, Or, Var, evaluate, fold,
-                       parse, to_text, variables)
+from ..formula import (And, Const, FormulaError, Iff, Implies, Not, Or, Var, evaluate, fold, to_text,
+                       variables)
+from ..formula_parse import parse
 from ..model import Constraint
 from .parse import one_line as _one_line, read_text
 
