@@ -11,6 +11,7 @@ from .argtypes import jobs, positive_int, seconds
 from .errors import EXIT_OK, EXIT_UNKNOWN, EXIT_VIOLATED, UsageError
 from .model import load
 from .output import dump_json, write_output
+from .pool import default_jobs
 from .vocabulary import Status, Verdict
 
 TELEO_AUTO_MAX = 100      # = btmc.verdict.TELEO_AUTO_MAX (not imported: the CLI starts without z3)
@@ -269,11 +270,6 @@ def register_check(sub) -> None:
     show.set_defaults(func=cmd_trace_show)
 
 
-def _default_jobs() -> int:
-    from .queries import default_jobs
-    return default_jobs()
-
-
 def cmd_check(args) -> int:
     from . import verdict as V
     from .progress import Progress
@@ -283,7 +279,7 @@ def cmd_check(args) -> int:
     opts = V.Options(timeout=args.timeout, time_budget=args.time_budget, engine=args.engine,
                      premises=args.premises, confirm=args.confirm, regions=args.regions, progress=progress,
                      engine_budget=args.engine_budget, teleo_reactive=args.teleo_reactive,
-                     verdict=args.verdict, jobs=args.jobs or _default_jobs())
+                     verdict=args.verdict, jobs=args.jobs or default_jobs())
     try:
         report = V.run_lazy(tree, opts, reason) if reason else V.run(tree, opts)
         if getattr(model, "pddl", None) is not None:          # the run from :init as a plan

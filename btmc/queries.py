@@ -18,7 +18,6 @@ Batches, levels and the reachability of action nodes: docs/design.md.
 
 from __future__ import annotations
 
-import os
 import re
 import time
 from collections import Counter
@@ -27,6 +26,7 @@ import z3
 
 from .analysis import acc, ao_formula
 from .encode import Encoding, all_of, any_of, mask_of
+from .query_jobs import parallel
 from .views import View
 from . import interrupt
 from .errors import InternalError
@@ -172,11 +172,11 @@ class Queries(WitnessText):
         item -> (status, witness).
 
         With ``jobs`` > 1 and enough items, the items are split between
-        worker processes (:func:`_parallel`); each decides its share the same
+        worker processes (:func:`btmc.query_jobs.parallel`); each decides its share the same
         way, so statuses and failing items are those of one process (the
         solver may pick other witnesses)."""
         if self.jobs > 1 and len(items) >= PARALLEL_MIN:
-            return _parallel(self, cid, items, build, validate, levels)
+            return parallel(self, cid, items, BATCH, (build, validate, levels))
         out: dict = {}
         total = len(items)
         for depth, level in enumerate(levels):
@@ -498,51 +498,7 @@ class _Acc(dict):
         return value
 
 
-# ---------------------------------------------------------------------------
-# --jobs: the per-node queries in worker processes
-# ---------------------------------------------------------------------------
-
 PARALLEL_MIN = 2 * BATCH              # fewer items are not worth a process pool
-_JOB = None                           # (queries, check id, build, validate, levels) in a forked worker
-
-
-def default_jobs() -> int:
-    """The cores this process may use (``--jobs`` default)."""
-    try:
-        return len(os.sched_getaffinity(0))
-    except (AttributeError, OSError):
-        return os.cpu_count() or 1
-
-
-def _parallel(q: "Queries", cid: str, items: list, build, validate, levels) -> dict:
-    """:meth:`Queries.decide_batch` split between ``q.jobs`` forked workers.
-
-    The workers are forked after the tree, its encoding and the query
-    closures exist, so nothing but the item lists and the results (typed
-    witnesses) is pickled; each worker decides its contiguous share of the
-    items exactly as one process would, then the shares are merged."""
-    import multiprocessing
-    global _JOB
-    n = min(q.jobs, -(-len(items) // BATCH))
-    shares = [items[i * len(items) // n:(i + 1) * len(items) // n] for i in range(n)]
-    _JOB = (q, cid, build, validate, levels)
-    try:
-        with multiprocessing.get_context("fork").Pool(n) as pool:
-            out: dict = {}
-            for decided, stats in pool.imap_unordered(_decide_share, shares):
-                out.update(decided)
-                q.stats.update(stats)
-                q.progress(cid, len(out), len(items))
-    finally:
-        _JOB = None
-    return out
-
-
-def _decide_share(share: list):
-    """In a worker: the parent's queries, on one share, one process."""
-    q, cid, build, validate, levels = _JOB
-    q.jobs, q.progress, q.stats = 1, (lambda *a: None), Counter()
-    return q.decide_batch(cid, share, build, validate, levels), q.stats
 
 
 # ---------------------------------------------------------------------------

@@ -23,7 +23,7 @@ LAYERS = [
     ("semantics", ["btmc.analysis", "btmc.semantics", "btmc.reference", "btmc.trace", "btmc.results",
                    "btmc.lazy"]),
     ("encoding", ["btmc.encode", "btmc.views"]),
-    ("checks", ["btmc.queries", "btmc.premises", "btmc.engines", "btmc.flatten", "btmc.initial"]),
+    ("checks", ["btmc.queries", "btmc.query_jobs", "btmc.premises", "btmc.engines", "btmc.flatten", "btmc.initial"]),
     ("run", ["btmc.verdict", "btmc.repair"]),
     ("outside", ["btmc.render", "btmc.export", "btmc.sim", "btmc.pddl", "btmc.report", "btmc.batch",
                  "btmc.repair_tree"]),

@@ -1,5 +1,5 @@
 """``--jobs N``: the per-node queries shared between forked worker processes
-give the statuses and failing nodes of one process (btmc.queries._parallel)."""
+give the statuses and failing nodes of one process (btmc.query_jobs.parallel)."""
 
 from __future__ import annotations
 
@@ -28,8 +28,8 @@ def test_workers_agree_with_one_process(path, monkeypatch):
     monkeypatch.setattr(queries, "PARALLEL_MIN", 1)     # small models: split even a handful of items
     monkeypatch.setattr(queries, "BATCH", 2)
     calls = []
-    parallel = queries._parallel
-    monkeypatch.setattr(queries, "_parallel", lambda *a: calls.append(a[1]) or parallel(*a))
+    parallel = queries.parallel
+    monkeypatch.setattr(queries, "parallel", lambda *a: calls.append(a[1]) or parallel(*a))
     two = premises.run(backchain.build(load(path)), jobs=2)
     assert outcome(two) == outcome(one)
     assert two.dead_nodes == one.dead_nodes
