@@ -24,13 +24,13 @@ from collections import Counter
 
 import z3
 
-from .analysis import acc, ao_formula
+from .analysis import ao_formula
 from .encode import Encoding, all_of, any_of, mask_of
 from .query_jobs import parallel
 from .views import View
 from . import interrupt
 from .errors import InternalError
-from .results import CheckResult, Failure, StepWitness
+from .results import AccLists, CheckResult, Failure, WitnessText
 from .semantics import bit_predicate, compiled
 from .tree import ACTION, CONDITION, RUNNING, SEQUENCE, Tree
 from .vocabulary import Status, StepKind
@@ -66,44 +66,6 @@ def default_solver(ctx: z3.Context) -> z3.Solver:
     return z3.SolverFor("QF_FD", ctx=ctx)
 
 
-class WitnessText:
-    """How a premise's witness is stated (typed witnesses, changed conditions,
-    unsat cores in the model's words); shared by :class:`Queries` and the
-    premises on BDDs (btmc.engines.bdd_premises).  Needs ``sem``, ``tree``
-    and ``model``."""
-
-    def describe_state(self, s: int) -> list[str]:
-        return self.sem.true_conditions(s)
-
-    def witness(self, k: int, s: int, t: int | None = None, step: StepKind | None = None,
-                kind: type = StepWitness, **extra) -> StepWitness:
-        """A typed witness (``kind``, a :class:`StepWitness`) of a step of node ``k``."""
-        return kind(self.describe_state(s), None if t is None else self.describe_state(t), step,
-                    k, self.tree.action(k).id, **extra)
-
-    def changed(self, s: int, t: int) -> str:
-        parts = []
-        for i, c in enumerate(self.sem.names):
-            if (s ^ t) >> i & 1:
-                parts.append(("%s becomes true" if t >> i & 1 else "%s becomes false") % self.model.conditions[c])
-        return ", ".join(parts) or "nothing changes"
-
-    def change_text(self, w: StepWitness) -> str:
-        """What a witnessed step changes, in the condition labels."""
-        return self.changed(self.sem.state(w.state), self.sem.state(w.next))
-
-    def core_detail(self, core) -> list[dict]:
-        out = []
-        for c in core:
-            kind, _, what = c.partition(":")
-            if kind == "constraint":
-                con = self.model.constraints[int(what)]
-                out.append({"kind": "constraint", "text": con.text, "line": con.line})
-            else:
-                out.append({"kind": {"goal": "goal", "post": "objective", "acc": "acc"}[kind], "text": what})
-        return out
-
-
 class Queries(WitnessText):
     """The solver side of the premises on one tree (built once per run).
 
@@ -121,7 +83,7 @@ class Queries(WitnessText):
         self.solver_factory = solver_factory or default_solver
         self.progress = progress or (lambda *a: None)
         self.nodes = tree.action_nodes
-        self.acc = _Acc(tree)                        # ACC(k) (Lemma 2), computed when a query needs it
+        self.acc = AccLists(tree)                        # ACC(k) (Lemma 2), computed when a query needs it
         self.stats: Counter = Counter()
         self.complete = z3.Bool("#complete", self.enc.ctx)
         self._views: dict[tuple[int, bool], View] = {}
@@ -484,18 +446,6 @@ class Queries(WitnessText):
             elif status == FAILS:
                 res.failures.append(Failure(k, self.tree.action(k).id, w, premise.message(self, k, w)))
         return res.finish()
-
-
-class _Acc(dict):
-    """ACC lists (btmc.analysis.acc) by action node, each computed on first use."""
-
-    def __init__(self, tree: Tree):
-        super().__init__()
-        self.tree = tree
-
-    def __missing__(self, k: int):
-        self[k] = value = acc(self.tree, k)
-        return value
 
 
 PARALLEL_MIN = 2 * BATCH              # fewer items are not worth a process pool

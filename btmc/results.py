@@ -4,7 +4,8 @@ Witnesses are typed (:class:`StepWitness` and its kinds, :class:`UnsatCore`,
 :class:`RunWitness`); ``to_json`` gives the documented JSON
 (docs/check-json.md).  A :class:`CheckResult` is ``holds`` only on an unsat
 answer or an exhaustive search, ``fails`` with witnesses validated on the
-explicit semantics, else ``unknown``.
+explicit semantics, else ``unknown``.  :class:`WitnessText` states a witness
+in the model's words; :class:`AccLists` holds the ACC lists a check reads.
 """
 
 from __future__ import annotations
@@ -12,10 +13,12 @@ from __future__ import annotations
 from dataclasses import dataclass, field, fields
 from typing import TYPE_CHECKING, Any
 
+from .analysis import acc
 from .vocabulary import Status, StepKind
 
 if TYPE_CHECKING:                      # pragma: no cover
     from .trace import Trace
+    from .tree import Tree
 
 
 # ---------------------------------------------------------------------------
@@ -157,3 +160,53 @@ class CheckResult:
                 d[key] = getattr(self, key)
         d.update(self.extra)
         return d
+
+
+class WitnessText:
+    """How a premise's witness is stated (typed witnesses, changed conditions,
+    unsat cores in the model's words); shared by :class:`Queries` and the
+    premises on BDDs (btmc.engines.bdd_premises).  Needs ``sem``, ``tree``
+    and ``model``."""
+
+    def describe_state(self, s: int) -> list[str]:
+        return self.sem.true_conditions(s)
+
+    def witness(self, k: int, s: int, t: int | None = None, step: StepKind | None = None,
+                kind: type = StepWitness, **extra) -> StepWitness:
+        """A typed witness (``kind``, a :class:`StepWitness`) of a step of node ``k``."""
+        return kind(self.describe_state(s), None if t is None else self.describe_state(t), step,
+                    k, self.tree.action(k).id, **extra)
+
+    def changed(self, s: int, t: int) -> str:
+        parts = []
+        for i, c in enumerate(self.sem.names):
+            if (s ^ t) >> i & 1:
+                parts.append(("%s becomes true" if t >> i & 1 else "%s becomes false") % self.model.conditions[c])
+        return ", ".join(parts) or "nothing changes"
+
+    def change_text(self, w: StepWitness) -> str:
+        """What a witnessed step changes, in the condition labels."""
+        return self.changed(self.sem.state(w.state), self.sem.state(w.next))
+
+    def core_detail(self, core) -> list[dict]:
+        out = []
+        for c in core:
+            kind, _, what = c.partition(":")
+            if kind == "constraint":
+                con = self.model.constraints[int(what)]
+                out.append({"kind": "constraint", "text": con.text, "line": con.line})
+            else:
+                out.append({"kind": {"goal": "goal", "post": "objective", "acc": "acc"}[kind], "text": what})
+        return out
+
+
+class AccLists(dict):
+    """ACC lists (btmc.analysis.acc) by action node, each computed on first use."""
+
+    def __init__(self, tree: Tree):
+        super().__init__()
+        self.tree = tree
+
+    def __missing__(self, k: int):
+        self[k] = value = acc(self.tree, k)
+        return value

@@ -44,7 +44,7 @@ from ..premises.disturbances import NOT_REJECTED, REJECTED, UNKNOWN, Disturbance
 from ..premises.nonconflicting import ACC_INVARIANCE
 from ..premises.progress import PROGRESS
 from ..premises.words import core_names
-from ..queries import WitnessText, _Acc
+from ..results import AccLists, WitnessText
 from ..results import CheckResult, Failure, OptionRestart, StepWitness, UnsatCore
 from ..semantics import bit_predicate, compiled, node_statuses
 from ..tree import CONDITION, FAILURE, FALLBACK, RUNNING
@@ -65,7 +65,7 @@ class BddChecker(WitnessText):
         self.sym = SymTree(tree, Budget(deadline, max_bytes), id_bits=max(1, (len(self.nodes) - 1).bit_length()))
         self.sem = compiled(tree)
         self.progress = progress or (lambda *a: None)
-        self.acc = _Acc(tree)
+        self.acc = AccLists(tree)
         self._ao_pred = None
         self._statuses: dict[int, tuple] = {}
         self.stats: Counter = Counter()
