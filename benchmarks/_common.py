@@ -195,6 +195,16 @@ def btmc_run(model: str, extra=(), timeout: float = 600, mem_cap_mb: float | Non
     return out
 
 
+def emit(records: list, rec: dict, line: str, out) -> None:
+    """Keep ``rec``, print its Markdown ``line`` at once, append it to ``out`` (JSON lines)."""
+    records.append(rec)
+    print(line)
+    sys.stdout.flush()
+    if out:
+        out.write(json.dumps(rec) + "\n")
+        out.flush()
+
+
 def loadavg() -> str:
     try:
         return "%.2f %.2f %.2f" % os.getloadavg()

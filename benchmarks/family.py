@@ -295,12 +295,7 @@ def main(argv=None):
                 rec = run_size(series, cfg, conflict, args, work)
                 if rec["verdict"] in ("timeout", "crash") and series in LADDERS:
                     stopped[(series, conflict)] = sz["tree_nodes"]
-            records.append(rec)
-            print(row(rec))
-            sys.stdout.flush()
-            if out:
-                out.write(json.dumps(rec) + "\n")
-                out.flush()
+            C.emit(records, rec, row(rec), out)
     summary(records)
     bad = [r for r in records if "UNEXPECTED" in r.get("note_short", "") or "CRASH" in r.get("note_short", "")]
     if bad:

@@ -210,12 +210,7 @@ def main(argv=None):
                    "tree_nodes": r["nodes"], "verdict": r["verdict"], "wall_s": r["wall_s"], "cpu_s": r["cpu_s"],
                    "in_s": r["in_s"], "peak_mb": r["peak_mb"], "load": load, "cmd": r["cmd"],
                    "date": time.strftime("%Y-%m-%d %H:%M:%S")}
-            records.append(rec)
-            print(row(rec))
-            sys.stdout.flush()
-            if out:
-                out.write(json.dumps(rec) + "\n")
-                out.flush()
+            C.emit(records, rec, row(rec), out)
     summary(records)
     if args.plot:
         plot(records, args.plot)

@@ -43,6 +43,26 @@ SUCCESS, FAILURE, RUNNING = Tick
 _PASS, _FAIL = (SUCCESS, None, None), (FAILURE, None, None)
 
 
+def settle(key, memo: dict, step):
+    """``memo[key]``, computed without recursion: ``step(k)`` gives ``(value,
+    None)`` once the children it reads are in ``memo``, else ``(None, child)``
+    for a child to settle first.  The keys form a DAG (a PPA literal is on its
+    descendants' paths, so a key never reaches itself)."""
+    stack = [key]
+    while stack:
+        k = stack[-1]
+        if k in memo:
+            stack.pop()
+            continue
+        value, need = step(k)
+        if need is not None:
+            stack.append(need)
+            continue
+        memo[k] = value
+        stack.pop()
+    return memo[key]
+
+
 class LazyTree:
     """The tree :func:`btmc.backchain.build` would build from ``model``, implicit.
 
@@ -177,31 +197,20 @@ class LazyTree:
     def _tick_key(self, key: tuple, s: int, memo: dict) -> None:
         """Tick the PPA ``key`` into ``memo``: (status, running node relative to
         the PPA's root, action index), its descendants first."""
-        stack = [key]
-        while stack:
-            k = stack[-1]
-            if k in memo:
-                stack.pop()
-                continue
-            if self._holds(k[0], s):
-                memo[k] = _PASS                          # the PPA's condition holds
-                stack.pop()
-                continue
-            out, offset, pending = _FAIL, 2, None
-            for a, kids in self.options(k):
-                status, run, act = self._sequence(kids, s, memo, offset + 1, a)
-                if status is None:
-                    pending = run
-                    break
-                if status != FAILURE:
-                    out = (status, run, act)
-                    break
-                offset += 2 + sum(self.size(c) for c in kids)
-            if pending is not None:
-                stack.append(pending)
-                continue
-            memo[k] = out
-            stack.pop()
+        settle(key, memo, lambda k: self._tick_step(k, s, memo))
+
+    def _tick_step(self, k: tuple, s: int, memo: dict):
+        if self._holds(k[0], s):
+            return _PASS, None                           # the PPA's condition holds
+        offset = 2
+        for a, kids in self.options(k):
+            status, run, act = self._sequence(kids, s, memo, offset + 1, a)
+            if status is None:
+                return None, run                         # tick that child first
+            if status != FAILURE:
+                return (status, run, act), None
+            offset += 2 + sum(self.size(c) for c in kids)
+        return _FAIL, None
 
     # -- naming nodes met by ticks ---------------------------------------
     def action(self, k: int):
@@ -228,38 +237,25 @@ class LazyTree:
         return True
 
     def _ao_key(self, key: tuple, s: int, memo: dict) -> bool:
+        return settle(key, memo, lambda k: self._ao_step(k, s, memo))
+
+    def _ao_step(self, k: tuple, s: int, memo: dict):
         g = self.g
-        stack = [key]
-        while stack:
-            k = stack[-1]
-            if k in memo:
-                stack.pop()
-                continue
-            b, path = k
-            if self._holds(b, s) or not g.ach[b] or path >> b & 1:
-                memo[k] = self._holds(b, s)
-                stack.pop()
-                continue
-            inner, value, pending = path | 1 << b, False, None
-            for a in g.ach[b]:
-                ok = True
-                for p in g.pre[a]:
-                    v = memo.get((p, inner & g.reach[p]))
-                    if v is None:
-                        pending = (p, inner & g.reach[p])
-                        break
-                    if not v:
-                        ok = False
-                        break
-                if pending is not None or ok:
-                    value = ok
+        b, path = k
+        if self._holds(b, s) or not g.ach[b] or path >> b & 1:
+            return self._holds(b, s), None
+        inner = path | 1 << b
+        for a in g.ach[b]:
+            for p in g.pre[a]:
+                child = (p, inner & g.reach[p])
+                v = memo.get(child)
+                if v is None:
+                    return None, child                   # evaluate that child first
+                if not v:
                     break
-            if pending is not None:
-                stack.append(pending)
-                continue
-            memo[k] = value
-            stack.pop()
-        return memo[key]
+            else:
+                return True, None                        # every precondition of ``a`` holds
+        return False, None
 
     def ao_formula(self):
         """``AO`` of the whole tree as a formula (exponential in the depth; the
