@@ -33,6 +33,7 @@ from __future__ import annotations
 from functools import lru_cache
 
 from .backchain import FullAO, achievers
+from .errors import ResourceLimit
 from .formula import conj
 from .model import Model
 from .semantics import Semantics
@@ -40,6 +41,7 @@ from .treesize import LiteralGraph
 from .vocabulary import Tick
 
 SUCCESS, FAILURE, RUNNING = Tick
+MAX_KEYS = 2_000_000      # distinct subtrees counted at most: about 30 s and 1 GB on this machine
 _PASS, _FAIL = (SUCCESS, None, None), (FAILURE, None, None)
 
 
@@ -69,9 +71,10 @@ class LazyTree:
     A child of a Sequence is an ``int`` (a literal left as a condition leaf)
     or a key tuple (a literal expanded into a PPA)."""
 
-    def __init__(self, model: Model, prune_dead: bool = False):
+    def __init__(self, model: Model, prune_dead: bool = False, max_keys: int | None = None):
         self.model = model
         self.prune_dead = prune_dead
+        self.max_keys = MAX_KEYS if max_keys is None else max_keys
         self.ach = achievers(model)
         self.g = LiteralGraph(model, self.ach)
         self.recursion: list = []                 # not tracked without building
@@ -123,6 +126,12 @@ class LazyTree:
             out.append((a, kids))
         return out
 
+    def _too_many(self) -> str:
+        return ("the tree has more than %s distinct subtrees (btmc.lazy.MAX_KEYS): even the implicit "
+                "tree cannot count them, and it needs their sizes for the node numbers and Theorem 1's "
+                "bound sum tau (a smaller problem, or a domain whose achievers share more, fits)"
+                % format(self.max_keys, ","))
+
     def size(self, child) -> int:
         return 1 if child.__class__ is int else self._count[child][0]
 
@@ -135,6 +144,8 @@ class LazyTree:
             if key in count:
                 stack.pop()
                 continue
+            if len(count) >= self.max_keys:
+                raise ResourceLimit(self._too_many())
             opts = self.options(key)
             missing = [c for _, kids in opts for c in kids if c.__class__ is tuple and c not in count]
             if missing:

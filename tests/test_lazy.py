@@ -63,3 +63,19 @@ def test_random_models(model):
 def test_random_chained_models(model):
     assert_same(model, prune_dead=False)
     assert_same(model, prune_dead=True)
+
+
+def test_an_implicit_tree_with_too_many_subtrees_is_a_resource_limit(capsys, monkeypatch):
+    """The counts behind node numbers and sum tau stop at MAX_KEYS distinct
+    subtrees: exit 3 with one line, not a run that never ends."""
+    from btmc import lazy
+    from btmc.cli import main
+    fix = os.path.join(os.path.dirname(os.path.abspath(__file__)), "fixtures", "pddl", "hanoi")
+    d, p = os.path.join(fix, "domain.pddl"), os.path.join(fix, "pfile3.pddl")
+    from btmc.pddl import load_pddl
+    with pytest.raises(ResourceLimit, match="more than 1,000 distinct subtrees"):
+        LazyTree(load_pddl(d, p), prune_dead=True, max_keys=1000)
+    monkeypatch.setattr(lazy, "MAX_KEYS", 1000)
+    assert main(["check", "--pddl", d, p, "--no-progress"]) == 3
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "btmc.lazy.MAX_KEYS" in err[0]

@@ -296,8 +296,6 @@ DOMAIN_ERRORS = [
     ("when", _replace(_replace(GOOD_DOMAIN, ":typing", ":typing :conditional-effects"),
                       "(and (q) (not (p ?x)))", "(when (p ?x) (q))"), 5,
      "effect (when"),
-    ("no add", _replace(GOOD_DOMAIN, "(and (q) (not (p ?x)))", "(not (p ?x))"), 5,
-     "no add effect"),
     ("unknown type", _replace(GOOD_DOMAIN, "(?x - block)", "(?x - blok)"), 6, "blok"),
     ("id collision", _replace(GOOD_DOMAIN, "(q))", "(q) (p-k))"), 4,
      "both map to the condition id 'p_k'"),
@@ -309,6 +307,19 @@ DOMAIN_ERRORS = [
                                      "(and (q) (not", "(and (q) (true) (not"), 4,
      "not a valid condition id"),
 ]
+
+
+def test_an_operator_that_only_deletes_is_left_out(tmp_path):
+    """It achieves nothing, so no tree holds it (IPC termes' destroy-block has
+    no add effect of a fluent): its ground actions are listed, not an error."""
+    from btmc.pddl import load_pddl
+    dom, prob = tmp_path / "domain.pddl", tmp_path / "problem.pddl"
+    dom.write_text(_replace(GOOD_DOMAIN, "(:action a", "(:action b :parameters (?x - block) :precondition (q)\n"
+                            "    :effect (not (q)))\n  (:action a"))
+    prob.write_text(GOOD_PROBLEM)
+    model = load_pddl(str(dom), str(prob))
+    assert [a.id for a in model.actions] == ["a_k"]
+    assert model.pddl.no_objective == ("(b k)",)
 
 
 @pytest.mark.parametrize("name,text,line,message", DOMAIN_ERRORS, ids=[e[0] for e in DOMAIN_ERRORS])

@@ -11,8 +11,8 @@ predicates, operators (:class:`Operator`, literals as :class:`Atom`), the
 initial atoms and the goal literals.  Nothing after this module touches the
 ``pddl`` package.  Anything outside STRIPS with negative preconditions,
 typing and equality is one :class:`InputError` line (``FILE:LINE: key 'KEY':
-message``), except ``(increase (total-cost) N)`` effects and numeric
-``(= (f) N)`` initial values, which are ignored.
+message``), except action costs, which are ignored (:mod:`btmc.pddl.lenient`
+blanks them before parsing).
 """
 
 from __future__ import annotations
@@ -22,6 +22,7 @@ import sys
 from dataclasses import dataclass
 
 from ..errors import InputError
+from .lenient import lenient
 from .outline import Outline, outline, tokens
 
 MAX_FILE_BYTES = 16 * 1024 * 1024
@@ -112,7 +113,7 @@ def parse_text(kind: str, path: str, text: str):
     failure of the ``pddl`` package becomes one :class:`InputError` line."""
     domain_parser, problem_parser = _parsers()
     parser_cls = domain_parser if kind == "domain" else problem_parser
-    lowered = text.lower()                          # PDDL is case-insensitive; lines unchanged
+    lowered = lenient(text.lower())                 # PDDL is case-insensitive; lines unchanged
     had_limit = hasattr(sys, "tracebacklimit")
     old_limit = getattr(sys, "tracebacklimit", None)
     try:
@@ -292,9 +293,6 @@ class Lifted:
         key = ":action " + self.spell(name)
         pre = _lifted(op.precondition, "precondition", self.dpath, line, key, allow_eq=True)
         eff = _lifted(op.effect, "effect", self.dpath, line, key, allow_eq=False, effects=True)
-        if not any(e.positive for e in eff):
-            raise InputError(self.dpath, line, key, "the operator has no add effect: a btmc action "
-                             "needs at least one objective (post)")
         params = tuple(str(v.name).lower() for v in op.parameters)
         for atom in pre + eff:
             for kind, term in atom.terms:

@@ -117,8 +117,11 @@ def _child(domain: str, problem: str, search: str) -> dict:
     from pyperplan.heuristics.relaxation import hFFHeuristic
     from pyperplan.pddl.parser import Parser
     from pyperplan.search import astar_search, breadth_first_search, greedy_best_first_search
-    parser = Parser(domain, problem)
-    task = grounding.ground(parser.parse_problem(parser.parse_domain()))
+    import tempfile
+    from .lenient import cost_free_files
+    with tempfile.TemporaryDirectory(prefix="btmc-plan-") as tmp:
+        parser = Parser(*cost_free_files([domain, problem], tmp))        # pyperplan reads no costs
+        task = grounding.ground(parser.parse_problem(parser.parse_domain()))
     if search == "bfs":
         plan = breadth_first_search(task)
     elif search == "astar":
