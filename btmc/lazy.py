@@ -41,7 +41,8 @@ from .treesize import LiteralGraph
 from .vocabulary import Tick
 
 SUCCESS, FAILURE, RUNNING = Tick
-MAX_KEYS = 2_000_000      # distinct subtrees counted at most: about 30 s and 1 GB on this machine
+MAX_KEYS = 2_000_000      # distinct subtrees counted at most: about 20 s and 0.8 GB on this machine
+MAX_WORK = 50_000_000     # children read while counting them, at most: about 30 s on this machine
 _PASS, _FAIL = (SUCCESS, None, None), (FAILURE, None, None)
 
 
@@ -126,11 +127,13 @@ class LazyTree:
             out.append((a, kids))
         return out
 
-    def _too_many(self) -> str:
-        return ("the tree has more than %s distinct subtrees (btmc.lazy.MAX_KEYS): even the implicit "
-                "tree cannot count them, and it needs their sizes for the node numbers and Theorem 1's "
-                "bound sum tau (a smaller problem, or a domain whose achievers share more, fits)"
-                % format(self.max_keys, ","))
+    def _too_many(self, keys: int, work: int) -> str:
+        what = ("more than %s distinct subtrees (btmc.lazy.MAX_KEYS)" % format(self.max_keys, ",")
+                if keys >= self.max_keys else "%s distinct subtrees with more than %s children between "
+                "them (btmc.lazy.MAX_WORK)" % (format(keys, ","), format(MAX_WORK, ",")))
+        return ("the tree has %s: even the implicit tree cannot count them, and it needs their sizes "
+                "for the node numbers and Theorem 1's bound sum tau (a smaller problem, or a domain "
+                "whose achievers share more, fits)" % what)
 
     def size(self, child) -> int:
         return 1 if child.__class__ is int else self._count[child][0]
@@ -139,14 +142,16 @@ class LazyTree:
     def _count_children(self, children: list) -> tuple[int, int, int]:
         count = self._count
         stack = [c for c in children if c.__class__ is tuple]
+        work = 0                                         # children read, at most MAX_WORK
         while stack:
             key = stack[-1]
             if key in count:
                 stack.pop()
                 continue
-            if len(count) >= self.max_keys:
-                raise ResourceLimit(self._too_many())
             opts = self.options(key)
+            work += sum(len(kids) for _, kids in opts)
+            if len(count) >= self.max_keys or work > MAX_WORK:
+                raise ResourceLimit(self._too_many(len(count), work))
             missing = [c for _, kids in opts for c in kids if c.__class__ is tuple and c not in count]
             if missing:
                 stack.extend(missing)

@@ -1,8 +1,7 @@
 """What the import tolerates (btmc/pddl/lenient.py, docs/pddl.md "Action
 costs" and "Tolerated"): the IPC files of the optimal tracks load unedited,
 their costs ignored; numeric fluents that are not costs keep their one-line
-error; equality without :equality and a declared `object` type pass; lines
-stay right."""
+error; equality without :equality passes; lines stay right."""
 
 from __future__ import annotations
 
@@ -83,18 +82,15 @@ def test_the_planner_reads_the_costed_files_too():
     assert r.status == "solved" and r.plan, r.message
 
 
-def test_equality_without_the_requirement_and_the_root_type_declared():
-    """IPC 2018 snake uses (= ...) without :equality; IPC 2011 tidybot declares
-    `object` among its types: both are tolerated, lines unchanged."""
+def test_equality_without_the_requirement():
+    """IPC 2018 snake uses (= ...) without :equality: the requirement is added,
+    on the same line."""
     from btmc.pddl.lenient import lenient
-    text = ("(define (domain d)\n (:requirements :strips :typing)\n (:types robot object cell)\n"
+    text = ("(define (domain d)\n (:requirements :strips :typing)\n (:types robot cell)\n"
             " (:predicates (at ?r - robot ?c - cell))\n"
             " (:action go :parameters (?r - robot ?a - cell ?b - cell)\n"
             "  :precondition (and (at ?r ?a) (not (= ?a ?b))) :effect (and (at ?r ?b) (not (at ?r ?a)))))\n")
     out = lenient(text)
     assert out.count("\n") == text.count("\n")
     assert out.splitlines()[1].split() == ["(:requirements", ":equality", ":strips", ":typing)"]
-    assert out.splitlines()[2].split() == ["(:types", "robot", "cell)"]
     assert lenient(out) == out                                  # nothing more to do
-    typed = "(define (domain d) (:types thing - object) (:predicates (p ?x - thing)))"
-    assert lenient(typed) == typed                              # `- object` is the root, kept

@@ -18,10 +18,6 @@ one-line error about numeric fluents.
 
 **Equality without** ``:equality`` (IPC 2018 snake): ``:equality`` is added
 to a ``:requirements`` list that lacks it when the domain uses ``(= ...)``.
-
-**The root type declared** (IPC 2011 tidybot writes ``(:types robot ...
-object ...)``): ``object`` is every type's root already; its declaration as a
-type of its own is blanked.
 """
 
 from __future__ import annotations
@@ -125,19 +121,11 @@ def lenient(text: str) -> str:
     to the ``pddl`` package (module docstring)."""
     text, _ = without_costs(text)
     lists = _lists(text)
-    spans, inserts = [], []
+    inserts = []
     uses_equality = any(e[2] == "=" for e in lists)
     for start, end, head, items in lists:
         if head == ":requirements" and uses_equality and ":equality" not in items:
             inserts.append(start + len("(:requirements"))
-        elif head == ":types":
-            toks = [m for m in _TOKEN.finditer(text, start + 1, end - 1) if not m.group().startswith(";")]
-            for i, m in enumerate(toks):
-                declared = i + 1 >= len(toks) or toks[i + 1].group() != "-"
-                after_dash = i > 0 and toks[i - 1].group() == "-"
-                if m.group() == "object" and not after_dash and declared:
-                    spans.append((m.start(), m.end()))
-    text = _blank(text, spans)
     for pos in sorted(inserts, reverse=True):
         text = text[:pos] + " :equality" + text[pos:]
     return text
