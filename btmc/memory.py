@@ -44,14 +44,22 @@ def parse_size(text: str) -> int | None:
     return int(float(m.group(1)) * _UNITS[m.group(2).upper()])
 
 
-def _meminfo() -> int | None:
+def _proc_kb(path: str, key: str) -> int | None:
+    """The ``key:`` line of a /proc file (in kB there), in bytes; None when absent."""
     try:
-        with open("/proc/meminfo", encoding="ascii") as fh:
+        with open(path, encoding="ascii") as fh:
             for line in fh:
-                if line.startswith("MemAvailable:"):
+                if line.startswith(key + ":"):
                     return int(line.split()[1]) * 1024
     except (OSError, ValueError, IndexError):
         pass
+    return None
+
+
+def _meminfo() -> int | None:
+    available = _proc_kb("/proc/meminfo", "MemAvailable")
+    if available is not None:
+        return available
     try:
         import psutil
         return int(psutil.virtual_memory().available)
@@ -93,14 +101,7 @@ def _rlimits() -> list[int]:
 
 
 def _vm_size() -> int:
-    try:
-        with open("/proc/self/status", encoding="ascii") as fh:
-            for line in fh:
-                if line.startswith("VmSize:"):
-                    return int(line.split()[1]) * 1024
-    except (OSError, ValueError, IndexError):
-        pass
-    return 0
+    return _proc_kb("/proc/self/status", "VmSize") or 0
 
 
 def available() -> int | None:
