@@ -83,7 +83,7 @@ class LazyTree:
         self._tau = [a.duration for a in model.actions]
         self._count: dict[tuple, tuple[int, int, int]] = {}    # key -> (nodes, action nodes, sum tau)
         self._actions: dict[int, int] = {}        # action node number -> action index (those met so far)
-        self._goals = self._goal_children()
+        self._goals = self.g.goal_children(model.goals, prune_dead)
         nodes, acts, tau = self._count_children(self._goals)
         self.nodes, self.action_count, self.sum_tau = 1 + nodes, acts, tau
 
@@ -91,41 +91,9 @@ class LazyTree:
     def __len__(self) -> int:
         return self.nodes
 
-    def _goal_children(self) -> list:
-        """The root Sequence's children (``btmc.treesize._sequence``, kept in order)."""
-        g, prune = self.g, self.prune_dead
-        out, guard, blocked = [], g.units if prune else 0, False
-        for b in (g.bit(goal) for goal in self.model.goals):
-            leaf = not g.ach[b] or (prune and (blocked or guard >> b & 1))
-            out.append(b if leaf else (b, 0, guard & g.rel[b] if prune else 0))
-            if prune:
-                blocked = blocked or bool(guard >> (b ^ 1) & 1)
-                guard |= 1 << b | g.imp[b]
-        return out
-
     def options(self, key: tuple) -> list[tuple[int, list]]:
-        """The PPA's options in order: (action index, its precondition children).
-        The same cases as ``btmc.treesize._pruned_children``: a precondition is
-        a leaf when nothing achieves it, it is a PPA literal above, or (pruning)
-        it is guaranteed or follows an impossible one."""
-        g = self.g
-        b, path, guard = key
-        inner = path | 1 << b
-        prune = self.prune_dead
-        inner_guard = guard | 1 << (b ^ 1) | g.imp[b ^ 1] if prune else 0
-        out = []
-        for a in g.ach[b]:
-            gd, blocked, kids = inner_guard, False, []
-            for p in g.pre[a]:
-                if not g.ach[p] or inner >> p & 1 or (prune and (blocked or gd >> p & 1)):
-                    kids.append(p)
-                else:
-                    kids.append((p, inner & g.reach[p], gd & g.rel[p] if prune else 0))
-                if prune:
-                    blocked = blocked or bool(gd >> (p ^ 1) & 1)
-                    gd |= 1 << p | g.imp[p]
-            out.append((a, kids))
-        return out
+        """The PPA's options in order (:meth:`btmc.treesize.LiteralGraph.options`)."""
+        return self.g.options(key, self.prune_dead)
 
     def _too_many(self, keys: int, work: int) -> str:
         what = ("more than %s distinct subtrees (btmc.lazy.MAX_KEYS)" % format(self.max_keys, ",")

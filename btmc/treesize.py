@@ -93,6 +93,43 @@ class LiteralGraph:
     def bit(self, lit: Lit) -> int:
         return 2 * self.index[lit.cond] + (0 if lit.positive else 1)
 
+    def goal_children(self, goals, prune_dead: bool) -> list:
+        """The root Sequence's children in order: a goal left as a leaf is its
+        bit, an expanded one its key ``(bit, 0, guaranteed & rel)``."""
+        out, guard, blocked = [], self.units if prune_dead else 0, False
+        for b in (self.bit(goal) for goal in goals):
+            leaf = not self.ach[b] or (prune_dead and (blocked or guard >> b & 1))
+            out.append(b if leaf else (b, 0, guard & self.rel[b] if prune_dead else 0))
+            if prune_dead:
+                blocked = blocked or bool(guard >> (b ^ 1) & 1)
+                guard |= 1 << b | self.imp[b]
+        return out
+
+    def options(self, key: tuple, prune_dead: bool) -> list[tuple[int, list]]:
+        """The options of the PPA ``key`` in order: (action index, its
+        precondition children, each a leaf's bit or a PPA's key).  A
+        precondition is a leaf when nothing achieves it or it is a PPA literal
+        above; with ``prune_dead`` also when it is guaranteed there or follows
+        an impossible one (btmc.backchain.build).  A guaranteed set holds what
+        it implies in D (``imp``), so adding a literal adds its implications;
+        masked to ``rel``, it stays exact for the subtree."""
+        b, path, guard = key
+        inner = path | 1 << b
+        inner_guard = guard | 1 << (b ^ 1) | self.imp[b ^ 1] if prune_dead else 0
+        out = []
+        for a in self.ach[b]:
+            gd, blocked, kids = inner_guard, False, []
+            for p in self.pre[a]:
+                if not self.ach[p] or inner >> p & 1 or (prune_dead and (blocked or gd >> p & 1)):
+                    kids.append(p)
+                else:
+                    kids.append((p, inner & self.reach[p], gd & self.rel[p] if prune_dead else 0))
+                if prune_dead:
+                    blocked = blocked or bool(gd >> (p ^ 1) & 1)
+                    gd |= 1 << p | self.imp[p]
+            out.append((a, kids))
+        return out
+
     def lit(self, i: int) -> Lit:
         return Lit(self.names[i // 2], i % 2 == 0)
 
@@ -102,8 +139,10 @@ def count(model: Model, ach: dict, prune_dead: bool = False, budget: int | None 
     """The number of nodes :func:`btmc.backchain.build` would create (module
     docstring); ``ach`` is :func:`btmc.backchain.achievers` of ``model``."""
     g = LiteralGraph(model, ach)
-    kids_of = _pruned_children(g) if prune_dead else _plain_children(g)
-    top_base, top = _sequence(g, [g.bit(goal) for goal in model.goals], prune_dead)
+    kids_of = _children(g, prune_dead)
+    goals = g.goal_children(model.goals, prune_dead)
+    top = [c for c in goals if c.__class__ is tuple]
+    top_base = 1 + len(goals) - len(top)                  # the root Sequence and its leaf goals
     memo: dict[tuple, int] = {}
     order: list[tuple] = []
     stack: list = [(k, None) for k in reversed(top)]
@@ -134,67 +173,13 @@ def count(model: Model, ach: dict, prune_dead: bool = False, budget: int | None 
     return result
 
 
-def _sequence(g: LiteralGraph, lits: list[int], prune_dead: bool) -> tuple[int, list]:
-    """The root Sequence over the goals: its own node and leaf goals, and the
-    keys of the goals that are expanded."""
-    base, keys, guard, blocked = 1, [], g.units if prune_dead else 0, False
-    for b in lits:
-        if not g.ach[b] or (prune_dead and (blocked or guard >> b & 1)):
-            base += 1
-        else:
-            keys.append((b, 0, guard & g.rel[b] if prune_dead else 0))
-        if prune_dead:
-            blocked = blocked or bool(guard >> (b ^ 1) & 1)
-            guard |= 1 << b | g.imp[b]
-    return base, keys
-
-
-def _plain_children(g: LiteralGraph):
-    """``key -> (nodes of the PPA itself and of its leaf children, child keys)``
-    for the tree without pruning (the guard of a key is always 0)."""
-    own = [2 + 2 * len(acts) for acts in g.ach]
-    fixed = [sum(1 for a in acts for p in g.pre[a] if not g.ach[p]) for acts in g.ach]
-    template = [[(p, g.reach[p]) for a in acts for p in g.pre[a] if g.ach[p]] for acts in g.ach]
-
+def _children(g: LiteralGraph, prune_dead: bool):
+    """``key -> (nodes of the PPA itself and of its leaf children, child keys)``."""
     def kids(key):
-        b, path, _ = key
-        inner = path | 1 << b
-        base = own[b] + fixed[b]
-        keys = []
-        for p, rp in template[b]:
-            if inner >> p & 1:
-                base += 1
-            else:
-                keys.append((p, inner & rp, 0))
-        return base, keys
-    return kids
-
-
-def _pruned_children(g: LiteralGraph):
-    """The same with ``prune_dead``: a literal guaranteed on its path, or after
-    an impossible precondition of its option, is a leaf (btmc.backchain.build).
-    A guaranteed set holds what it implies in D (``g.imp``), so adding a
-    literal adds its implications; masked to ``rel``, it stays exact for the
-    subtree (what it implies there is in it already)."""
-    own = [2 + 2 * len(acts) for acts in g.ach]
-    ach, pre, reach, rel, imp = g.ach, g.pre, g.reach, g.rel, g.imp
-
-    def kids(key):
-        b, path, guard = key
-        inner = path | 1 << b
-        inner_guard = guard | 1 << (b ^ 1) | imp[b ^ 1]
-        base = own[b]
-        keys = []
-        for a in ach[b]:
-            gd, blocked = inner_guard, False
-            for p in pre[a]:
-                if not ach[p] or inner >> p & 1 or blocked or gd >> p & 1:
-                    base += 1
-                else:
-                    keys.append((p, inner & reach[p], gd & rel[p]))
-                blocked = blocked or bool(gd >> (p ^ 1) & 1)
-                gd |= 1 << p | imp[p]
-        return base, keys
+        opts = g.options(key, prune_dead)
+        keys = [c for _, cs in opts for c in cs if c.__class__ is tuple]
+        leaves = sum(len(cs) for _, cs in opts) - len(keys)
+        return 2 + 2 * len(opts) + leaves, keys
     return kids
 
 

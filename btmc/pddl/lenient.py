@@ -22,9 +22,8 @@ to a ``:requirements`` list that lacks it when the domain uses ``(= ...)``.
 
 from __future__ import annotations
 
-import re
+from .outline import TOKEN
 
-_TOKEN = re.compile(r";[^\n]*|[()]|[^\s();]+")
 _NUMERIC = {"increase", "decrease", "assign", "scale-up", "scale-down", "<", ">", "<=", ">="}
 _COST_REQUIREMENTS = {":action-costs", ":numeric-fluents", ":fluents"}
 
@@ -34,7 +33,7 @@ def _lists(text: str):
     offsets (``end`` past the ')'), its first token and its direct items
     (tokens as strings, lists as their index in the output)."""
     out, stack = [], []
-    for m in _TOKEN.finditer(text):
+    for m in TOKEN.finditer(text):
         tok = m.group()
         if tok.startswith(";"):
             continue
@@ -94,7 +93,7 @@ def without_costs(text: str) -> tuple[str, bool]:
         return text, False                        # real numeric fluents: the parser says so
     for start, end, head, items in lists:
         if head == ":requirements":
-            for m in _TOKEN.finditer(text, start, end):
+            for m in TOKEN.finditer(text, start, end):
                 if m.group() in _COST_REQUIREMENTS:
                     spans.append((m.start(), m.end()))
     return _blank(text, spans), True

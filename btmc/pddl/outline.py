@@ -20,7 +20,7 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass, field
 
-_TOKEN = re.compile(r";[^\n]*|[()]|[^\s();]+")
+TOKEN = re.compile(r";[^\n]*|[()]|[^\s();]+")       # a comment, a parenthesis or a word
 
 
 @dataclass
@@ -60,7 +60,7 @@ class Outline:
 def tokens(text: str) -> list[tuple[str, int]]:
     """``(token, line)`` pairs; comments dropped."""
     out, line, pos = [], 1, 0
-    for m in _TOKEN.finditer(text):
+    for m in TOKEN.finditer(text):
         line += text.count("\n", pos, m.start())
         pos = m.start()
         tok = m.group()
